@@ -23,7 +23,10 @@ from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOut
 from pydrake.trajectories import PiecewisePolynomial
 from scipy.optimize import lsq_linear
 
+from drake_limb.contact.ground_reaction import AddGroundReactionReporter
 from drake_limb.contact.metrics import AddKneeContactReporter
+from drake_limb.contact.shoe import (SHOE_INSTANCE, ShoeBeforeFinalize, ShoeIds, check_initial_contact,
+                                     ground_from_dict, load_shoe)
 from drake_limb.controllers.emg_trim import LengthTrimController
 from drake_limb.controllers.pid_tracking import PidRecruitmentController
 from drake_limb.controllers.predefined import cmc_activations
@@ -224,9 +227,17 @@ def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
     builder = DiagramBuilder()
     knee = model.contact_knee
     geometry_ids = {}
+    before_finalize = knee.before_finalize(geometry_ids) if knee is not None else None
+    contact = scenario.choice("ground.mode", ("applied", "contact")) == "contact"
+    if contact:  # shoe-floor contact predicts the ground force (METHODS §3); the measured one is only compared
+        shoe, ground, shoe_ids = load_shoe(scenario.path("ground.shoe")), ground_from_dict(
+            scenario.get("ground"), scenario.source), ShoeIds()
+        before_finalize = ShoeBeforeFinalize(shoe, ground, shoe_ids, then=before_finalize)
     limb = AddLimbPlant(builder, description, time_step=dt, prescribed=model.prescribed,
-                        before_finalize=knee.before_finalize(geometry_ids) if knee is not None else None,
-                        coupled_reference=model.coupled_reference)
+                        before_finalize=before_finalize, coupled_reference=model.coupled_reference)
+    if contact:  # the shoe's PD-held springs are actuated joints of the shoe's model instance, not prescribed ones
+        limb = dataclasses.replace(limb, prescribed=tuple(c for c in limb.prescribed
+                                                          if c not in shoe_ids.spring_joints))
     plant = limb.plant
     nq, nv = plant.num_positions(), plant.num_velocities()
     paths = MusclePaths(plant, description.muscles, limb.coupled_offsets)
@@ -237,6 +248,13 @@ def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
     for c in scenario.get("trial.hold"):  # coordinates held at their value at the window's start
         q_ref[:, limb.q_index(c)] = q_ref[0, limb.q_index(c)]
         v_ref[:, limb.v_index(c)] = 0.0
+    if contact:  # the shoe springs start at rest (q = 0); belts at their speed; the shoe must touch the ground
+        for joint_name, speed in shoe_ids.belts.values():
+            v_ref[:, limb.v_index(joint_name)] = speed
+        ctx = plant.CreateDefaultContext()
+        plant.SetPositions(ctx, q_ref[0])
+        check_initial_contact(plant, ctx, shoe, ground, time=trial.start,
+                              in_stance=bool(trial.grf_at([trial.start])[0, 1] > 1.0))
     grf_body = scenario.get("trial.grf_body")
     if not plant.HasBodyNamed(grf_body):
         raise InputError(f"trial.grf_body {grf_body!r} is not a body of the model", scenario.source)
@@ -341,11 +359,19 @@ def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
     grf_t = np.concatenate([[times[0]], trial.grf_time[in_window]])
     grf_v = np.vstack([trial.grf_at(trial.start), trial.grf[in_window]])  # held before the window (settling)
     grf = _vector_source(builder, grf_t, grf_v, "measured_grf")
-    applied = builder.AddSystem(AppliedGroundForce(plant, grf_body))
-
-    builder.Connect(grf.get_output_port(), applied.GetInputPort("grf"))
-    builder.Connect(plant.get_body_poses_output_port(), applied.GetInputPort("body_poses"))
-    builder.Connect(applied.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
+    ground_ports = {}
+    if contact:
+        shoe_instance = plant.GetModelInstanceByName(SHOE_INSTANCE)
+        springs = builder.AddSystem(ConstantVectorSource(np.zeros(2 * plant.num_actuated_dofs(shoe_instance))))
+        springs.set_name("shoe_springs_at_rest")
+        builder.Connect(springs.get_output_port(), plant.get_desired_state_input_port(shoe_instance))
+        reporter = AddGroundReactionReporter(builder, plant, ground, shoe_ids)
+        ground_ports = {name: reporter.GetOutputPort(f"grf_{name}") for name in reporter.plates + ["total"]}
+    else:
+        applied = builder.AddSystem(AppliedGroundForce(plant, grf_body))
+        builder.Connect(grf.get_output_port(), applied.GetInputPort("grf"))
+        builder.Connect(plant.get_body_poses_output_port(), applied.GetInputPort("body_poses"))
+        builder.Connect(applied.GetOutputPort("spatial_forces"), plant.get_applied_spatial_force_input_port())
 
     # Logging at every step would make every system evaluate twice per step (publish after the update).
     log_period = scenario.number("simulation.log_period", positive=True)
@@ -361,6 +387,7 @@ def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
                                                 builder, log_period),
         "grf": LogVectorOutput(grf.get_output_port(), builder, log_period),
         **{f"knee_{name}": LogVectorOutput(port, builder, log_period) for name, port in knee_ports.items()},
+        **{f"ground_{name}": LogVectorOutput(port, builder, log_period) for name, port in ground_ports.items()},
     }
     diagram = builder.Build()
     diagram.set_name(f"limb_diagram_{scenario.name}")

@@ -18,7 +18,7 @@ from drake_limb.io.yaml_file import read_yaml_mapping
 
 # Scenario fields that are file paths (relative to the scenario file).
 PATH_FIELDS = ("model", "trial.coordinates", "trial.grf", "validation.muscle_forces", "validation.emg",
-               "controller.predefined.file", "controller.emg.file", "validation.knee_forces")
+               "controller.predefined.file", "controller.emg.file", "validation.knee_forces", "ground.shoe")
 
 DEFAULTS = {
     "name": "scenario",
@@ -43,6 +43,10 @@ DEFAULTS = {
     # contact knee only: ligament pre-strain changes by group (e.g. {MCL: 0.05} = +5 strain points at the reference
     # pose, applied as l0 / (1 + Δ))
     "knee": {"prestrain_change": {}},
+    # ground reaction: "applied" (the measured GRF on trial.grf_body, strategy A's default) or "contact" (predicted
+    # by shoe-floor contact: drake_limb/contact/shoe.py; shoe file, force plates and floor)
+    "ground": {"mode": "applied", "shoe": None, "plates": [], "floor": None, "friction": 0.8,
+               "start_tolerance": 0.01},
     "validation": {"muscle_forces": None, "emg": None, "emg_map": None, "emg_time_offset": 0.0,
                    "knee_forces": None, "knee_forces_trial": None},
 }
@@ -165,6 +169,8 @@ def scenario_from_dict(spec: dict, base: Path, source: str = "<scenario>") -> Sc
     if not isinstance(changes, dict) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and v > -1
                                                 for v in changes.values()):
         raise InputError("knee.prestrain_change must map ligament groups to strain changes > -1", source)
+    if s.choice("ground.mode", ("applied", "contact")) == "contact":
+        s.path("ground.shoe")  # the shoe file and the plates are checked where they are loaded (contact/shoe.py)
     if not isinstance(s.get("trial.hold"), list):
         raise InputError("trial.hold must be a list of coordinates", source)
     s.choice("muscles.tendon", ("rigid", "elastic"))

@@ -63,3 +63,39 @@ def plot_run(log, folder, reference_forces=None) -> list[Path]:
         fig.savefig(files[-1], dpi=100)
         plt.close(fig)
     return files
+
+
+def plot_ground_reaction(time, predicted: dict, measured, folder, *, body_weight: float, vertical_axis: int = 1,
+                         comparison: dict | None = None) -> Path:
+    """grf_comparison.png: force components [BW], CoP (horizontal axes) [m] and free moment [N m], predicted by shoe
+    contact (total, and per plate when several) against the measured GRF (dashed)."""
+    labels = ["force x [BW]", "force y [BW]", "force z [BW]", "CoP x [m]", "CoP y [m]", "CoP z [m]", "", "",
+              ""]
+    horizontal = [3 + i for i in range(3) if i != vertical_axis]
+    panels = [0, 1, 2] + horizontal + [6 + vertical_axis]
+    labels[6 + vertical_axis] = "free moment [N m]"
+    fig, axes = plt.subplots(2, 3, figsize=(12, 5.6), sharex=True)
+    m = np.asarray(measured, dtype=float)
+    plates = [k for k in predicted if k != "total"]
+    for ax, j in zip(axes.flat, panels):
+        scale = body_weight if j < 3 else 1.0
+        ax.plot(time, m[:, j] / scale, "k--", lw=1.3, label="measured")
+        ax.plot(time, predicted["total"][:, j] / scale, "C0", lw=1.2, label="predicted (shoe contact)")
+        if len(plates) > 1 and j < 3:
+            for c, k in enumerate(plates):
+                if np.any(np.abs(predicted[k][:, j]) > 1.0):
+                    ax.plot(time, predicted[k][:, j] / scale, f"C{c + 1}", lw=0.7, alpha=0.8, label=k)
+        ax.set_ylabel(labels[j], fontsize=9)
+        if comparison and j < 3 and "force_rmse_BW_stance" in comparison:
+            ax.set_title(f"stance RMSE {comparison['force_rmse_BW_stance']['xyz'[j]]:.3f} BW", fontsize=9)
+        elif comparison and j in horizontal and "cop_path_error_m" in comparison:
+            ax.set_title(f"RMSE {1e3 * comparison['cop_path_error_m']['rmse_' + 'xyz'[j - 3]]:.0f} mm", fontsize=9)
+    axes.flat[0].legend(fontsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle("ground reaction: predicted by shoe-floor contact vs measured")
+    fig.tight_layout()
+    path = Path(folder) / "grf_comparison.png"
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path

@@ -58,5 +58,16 @@ def run_report(summary: dict, images: list[str]) -> str:
                       _table(["", "RMSE [N]", "RMSE [BW]", "ρ²", "R²", "peak [N]", "measured peak [N]"],
                              [[k, _f(v["rmse_N"], 0), _f(v["rmse_BW"]), _f(v["pearson_rho2"]), _f(v["r_squared"]),
                                _f(v["peak_N"], 0), _f(v["measured_peak_N"], 0)] for k, v in measured.items()]), ""]
+    grf = s.get("ground_reaction_vs_measured")
+    if grf and "force_rmse_BW_stance" in grf:
+        cop = grf.get("cop_path_error_m", {})
+        parts += ["## Ground reaction (predicted by shoe contact vs measured)", "",
+                  _table(["", "x", "y", "z"],
+                         [["stance RMSE [BW]"] + [_f(grf["force_rmse_BW_stance"][k], 3) for k in "xyz"],
+                          ["stance RMSE [N]"] + [_f(grf["force_rmse_N_stance"][k], 1) for k in "xyz"],
+                          ["window RMSE [BW]"] + [_f(grf["force_rmse_BW_window"][k], 3) for k in "xyz"]]), "",
+                  f"Free moment RMSE in stance {_f(grf['free_moment_rmse_Nm_stance'], 2)} N m; CoP path error "
+                  f"(both loads > {cop.get('load_threshold_BW', 0.1):.1f} BW) RMS {_f(1e3 * cop['rms'], 1) if cop else '–'}"
+                  f" mm, max {_f(1e3 * cop['max'], 1) if cop else '–'} mm.", ""]
     parts += ["## Plots", ""] + [f"![{Path(p).stem}]({p})" for p in images] + [""]
     return "\n".join(parts)

@@ -38,6 +38,28 @@ def time_series(log: SimulationLog, rotational: set[str]) -> dict[str, tuple[dic
     }
 
 
+def _ground_reaction(log: SimulationLog, summary: dict, series: dict, plots: list):
+    """Shoe-contact runs: predicted vs measured GRF into the summary, the predicted GRF per plate as series, the
+    comparison plot."""
+    if not log.ground:
+        return series, plots
+    from drake_limb.simulation.validation import compare_ground_reaction
+
+    summary["ground_reaction_vs_measured"] = comparison = compare_ground_reaction(
+        log.time, log.ground["total"], log.grf, log.body_weight)
+    columns = ["force_vx", "force_vy", "force_vz", "force_px", "force_py", "force_pz", "torque_x", "torque_y",
+               "torque_z"]
+    for plate, rows in log.ground.items():
+        series[f"ground_force_predicted_{plate}"] = dict(zip(columns, np.nan_to_num(rows).T))
+
+    def plot(folder):
+        from drake_limb.simulation.plots import plot_ground_reaction
+
+        plot_ground_reaction(log.time, log.ground, log.grf, folder, body_weight=log.body_weight,
+                             comparison=comparison)
+    return series, plots + [plot]
+
+
 def write_results(log: SimulationLog, out, *, rotational: set[str], plots: bool = True, sto: bool = True,
                   csv: bool = True, extra_summary: dict | None = None, reference_forces=None,
                   extra_series: dict | None = None, extra_plots=None) -> dict:
@@ -52,6 +74,7 @@ def write_results(log: SimulationLog, out, *, rotational: set[str], plots: bool 
     tmp.mkdir()
     try:
         summary = {**log.summary(), **(extra_summary or {})}
+        extra_series, extra_plots = _ground_reaction(log, summary, dict(extra_series or {}), list(extra_plots or ()))
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2))
         series = {**time_series(log, rotational), **{k: (v, False) for k, v in (extra_series or {}).items()}}
         for stem, (columns, in_degrees) in series.items():

@@ -41,6 +41,7 @@ class SimulationLog:
     wall_time: float
     extra: dict = field(default_factory=dict)
     knee: dict = field(default_factory=dict)  # contact knee: reporter outputs and ligament forces, by name
+    ground: dict = field(default_factory=dict)  # shoe contact: predicted GRF (T, 9) per plate and "total"
 
     def column(self, name: str) -> np.ndarray:
         return self.q[:, self.coordinates.index(name)]
@@ -151,5 +152,6 @@ def simulate(scenario: Scenario, *, end: float | None = None, check_every: float
         prescribed=list(limb.prescribed), prescribed_actuation=data["prescribed_actuation"],
         grf=data["grf"], pcsa=d.model.pcsa(), body_weight=d.model.mass * 9.80665, wall_time=elapsed,
         knee={k[len("knee_"):]: v for k, v in data.items() if k.startswith("knee_")},
+        ground={k[len("ground_"):]: v for k, v in data.items() if k.startswith("ground_")},
         extra={"initial_activation": dict(zip([m.name for m in d.model.description.muscles],
                                               map(float, d.initial_activation)))})

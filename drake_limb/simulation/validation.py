@@ -67,3 +67,45 @@ def compare_activations_with_emg(time: np.ndarray, muscles: list[str], activatio
     rhos = [v["pearson_rho"] for v in out.values()]
     return {"emg": str(emg_file), "map": str(emg_map), "muscles": out, "without_emg": [m for m in muscles if m not in out],
             "median_pearson_rho": float(np.median(rhos)) if rhos else None}
+
+
+def compare_ground_reaction(time: np.ndarray, predicted: np.ndarray, measured: np.ndarray, body_weight: float, *,
+                            vertical_axis: int = 1, contact_N: float = 20.0, cop_load_BW: float = 0.1) -> dict:
+    """Predicted (shoe contact) against measured GRF rows (T, 9: force, CoP, free moment), on the run's samples.
+
+    RMSE per component [N and BW] over the stance (either vertical force > ``contact_N``, the scenario's toe-off
+    threshold) and over the whole window; free-moment RMSE [N m] (vertical component); CoP path error during
+    stance: the horizontal distance between the CoPs where both vertical forces exceed ``cop_load_BW`` body weights
+    (the CoP is ill-defined at small loads) — RMS, mean and max [m] — and the RMSE per horizontal axis.
+    """
+    p, m = np.nan_to_num(np.asarray(predicted, dtype=float)), np.asarray(measured, dtype=float)
+    v = vertical_axis
+    stance = (p[:, v] > contact_N) | (m[:, v] > contact_N)
+    names = ("x", "y", "z")
+    out = {"body_weight_N": body_weight, "stance_samples": int(stance.sum()), "contact_threshold_N": contact_N}
+    for label, sel in (("stance", stance), ("window", np.ones(len(time), bool))):
+        if not sel.any():
+            continue
+        out[f"force_rmse_N_{label}"] = {names[i]: rmse(p[sel, i], m[sel, i]) for i in range(3)}
+        out[f"force_rmse_BW_{label}"] = {names[i]: rmse(p[sel, i], m[sel, i]) / body_weight for i in range(3)}
+        out[f"free_moment_rmse_Nm_{label}"] = rmse(p[sel, 6 + v], m[sel, 6 + v])
+    if stance.any():
+        out["force_pearson_rho_stance"] = {names[i]: pearson(p[stance, i], m[stance, i])
+                                           for i in range(3) if np.std(m[stance, i]) > 0 and np.std(p[stance, i]) > 0}
+        out["peak_vertical_N"] = {"predicted": float(p[:, v].max()), "measured": float(m[:, v].max())}
+    loaded = (p[:, v] > cop_load_BW * body_weight) & (m[:, v] > cop_load_BW * body_weight)
+    cop_p, cop_m = np.asarray(predicted, dtype=float)[:, 3:6], m[:, 3:6]
+    loaded &= np.all(np.isfinite(cop_p), axis=1)
+    if loaded.any():
+        horizontal = [i for i in range(3) if i != v]
+        d = np.linalg.norm(cop_p[loaded][:, horizontal] - cop_m[loaded][:, horizontal], axis=1)
+        out["cop_path_error_m"] = {"rms": float(np.sqrt(np.mean(d ** 2))), "mean": float(d.mean()),
+                                   "max": float(d.max()), "samples": int(loaded.sum()),
+                                   "load_threshold_BW": cop_load_BW,
+                                   **{f"rmse_{names[i]}": rmse(cop_p[loaded, i], cop_m[loaded, i]) for i in horizontal}}
+    in_contact = p[:, v] > contact_N
+    measured_contact = m[:, v] > contact_N
+    if in_contact.any() and measured_contact.any():
+        out["contact_times_s"] = {"predicted": [float(time[in_contact][0]), float(time[in_contact][-1])],
+                                  "measured": [float(time[measured_contact][0]), float(time[measured_contact][-1])]}
+    return out
