@@ -22,7 +22,9 @@ controller:
     knee_angle_l: [1500.0, 3000.0, 24.0]
     ankle_angle_l: [600.0, 1200.0, 3.0]
 muscles: {activation_time_constant: 0.010, deactivation_time_constant: 0.040, tendon: elastic}
-simulation: {time_step: 0.001, log_period: 0.005, divergence_deg: 20.0, settle_s: 0.3}  # knee settles first
+# settle_s 0: the knee's free coordinates start at their static equilibrium at the first frame instead
+# (drake_limb.knee.limb_knee_gait.settled_secondary; a settling phase at t < 0 does not step the plant).
+simulation: {time_step: 0.001, log_period: 0.005, divergence_deg: 20.0, settle_s: 0.0}
 output: {plots: true, sto: true, csv: true}
 validation:
   knee_forces: ../../shared/data/grand_challenge_PS_fifth_modenese/eTibia_GC5_ngait_og_ss1_101pts.csv

@@ -27,6 +27,7 @@ from drake_limb.contact.ground_reaction import AddGroundReactionReporter
 from drake_limb.contact.metrics import AddKneeContactReporter
 from drake_limb.contact.shoe import (SHOE_INSTANCE, ShoeBeforeFinalize, ShoeIds, check_initial_contact,
                                      ground_from_dict, load_shoe)
+from drake_limb.knee.limb_knee_gait import AddKneeMomentArms, knee_moment_arms, knee_start_positions
 from drake_limb.controllers.emg_trim import LengthTrimController
 from drake_limb.controllers.pid_tracking import PidRecruitmentController
 from drake_limb.controllers.predefined import cmc_activations
@@ -255,6 +256,8 @@ def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
         plant.SetPositions(ctx, q_ref[0])
         check_initial_contact(plant, ctx, shoe, ground, time=trial.start,
                               in_stance=bool(trial.grf_at([trial.start])[0, 1] > 1.0))
+    if knee is not None:  # contact knee: the free coordinates start at their static equilibrium (knee/limb_knee_gait)
+        q_ref = knee_start_positions(knee, limb, q_ref, {**model.prescribed, **{c: (2e4, 2e2) for c in tracked}})
     grf_body = scenario.get("trial.grf_body")
     if not plant.HasBodyNamed(grf_body):
         raise InputError(f"trial.grf_body {grf_body!r} is not a body of the model", scenario.source)
@@ -277,7 +280,8 @@ def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
     geom = paths.evaluate(q_ref[0], v_ref[0])
     state = rigid_tendon_state(geom.length, geom.lengthening_speed, arrays)
     forces = rigid_tendon_force(0.0, state, arrays)
-    a0 = initial_hold(geom.moment_arms[:, vi], forces.active_per_activation, forces.passive, tau_id[0, vi], lo, hi)
+    R0 = knee_moment_arms(knee, limb, geom.moment_arms, q_ref[0])  # contact knee: through the patella track
+    a0 = initial_hold(R0[:, vi], forces.active_per_activation, forces.passive, tau_id[0, vi], lo, hi)
     tendon = scenario.choice("muscles.tendon", ("rigid", "elastic"))
     if scenario.choice("controller.baseline", ("initial_hold", "static_optimization")) == "initial_hold":
         base_times, baseline = times[[0, -1]], np.vstack([a0, a0])  # Navacchia 2019: a_m(t0) throughout
@@ -307,8 +311,10 @@ def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
         builder.Connect(ff.get_output_port(), controller.GetInputPort("feedforward"))
         base = _vector_source(builder, base_times, baseline, "baseline_activation")
         builder.Connect(base.get_output_port(), controller.GetInputPort("baseline_activation"))
-        for name in ("moment_arms", "active_force_per_activation", "passive_force"):
+        for name in ("active_force_per_activation", "passive_force"):
             builder.Connect(muscles.GetOutputPort(name), controller.GetInputPort(name))
+        builder.Connect(AddKneeMomentArms(builder, knee, limb, muscles.GetOutputPort("moment_arms"), state_port),
+                        controller.GetInputPort("moment_arms"))  # through the patella track (contact knee)
         generalized.append(controller.GetOutputPort("reserve_generalized_force"))
         moment_port = controller.GetOutputPort("moment_command")
         reserve_port = controller.GetOutputPort("reserve_moment")

@@ -39,7 +39,9 @@ via points, insertion on the tibial tuberosity: a frictionless-pulley patella, t
 tibia directly and the muscle keeps a knee_angle_l moment arm for the controllers); "patella" ends the paths at
 their last patella point (the force reaches the tibia through DM's patellar-tendon bundles), the tendon slack length
 shortened by the removed segment's length at the registration pose (the muscle's moment arm about knee_angle_l is
-then zero at fixed patellofemoral coordinates: recruitment needs the chain's effective moment arm).
+then zero at fixed patellofemoral coordinates: the controller uses the chain's effective moment arm through
+``patella_track``, ``drake_limb.knee.limb_knee_gait``). ``models/gc5_ps_left_contact/limb.yaml`` uses "patella"
+with a mass-scaled patella (``patella_body``; README there, "Gait").
 
 Bodies, masses, inertias of all segments are the limb's. Ligaments reaching the pelvis in DM (ITB_r) are left out.
 """
@@ -121,6 +123,7 @@ class ContactKnee:
     flexion_coordinate: str
     body_map: dict
     extra: dict = field(default_factory=dict, compare=False)
+    patella_track: object = field(default=None, compare=False)  # limb_knee_gait.PatellaTrack: pf_l(knee angle)
 
     def __iter__(self):  # (description, ligaments, geometries)
         return iter((self.description, self.ligaments, self.geometries))
@@ -245,7 +248,7 @@ def _names(side: str) -> dict:
 
 def contact_knee_description(limb_description: LimbDescription, knee_model: KneeModel, *, side: str = "left",
                              registration: Registration = Registration(),
-                             body_names: dict | None = None) -> ContactKnee:
+                             body_names: dict | None = None, patella_inertia: dict | None = None) -> ContactKnee:
     """Put ``knee_model`` (DM's right knee) into ``limb_description`` (module docstring).
 
     Args:
@@ -255,6 +258,8 @@ def contact_knee_description(limb_description: LimbDescription, knee_model: Knee
         side: "left" (mirrored) or "right" (DM's own side).
         registration: the registration choices (``Registration``).
         body_names: limb body names {"femur":…, "tibia":…, "patella":…} (default the same words).
+        patella_inertia: None (the limb's patella mass and inertia) or {"mass": kg, "radius_of_gyration": m}: the
+            patella's mass and a spherical inertia m·r_g² about its unchanged centre of mass (``patella_body``).
 
     Returns a ``ContactKnee`` (iterable as (description, ligaments, geometries)).
     """
@@ -353,9 +358,17 @@ def contact_knee_description(limb_description: LimbDescription, knee_model: Knee
         t, o = offset_of(X)
         geometries.append(dataclasses.replace(g, body=body_map[g.body], translation=t, orientation=o,
                                               mesh=paths.get(str(g.mesh), g.mesh)))
+    # the limb's own patella kinematics φ(θ) in the pf_l coordinates (the controller's model, limb_knee_gait)
+    from drake_limb.knee.limb_knee_gait import PatellaTrack, patella_track
+    pf_names = [rename[c] for c in PATELLOFEMORAL]
+    thetas = np.deg2rad(np.arange(-5.0, 120.1, 5.0))
+    track_q = patella_track(pf_joint, pf_names, lambda th: joint_pose(pf, {n["flex"]: th}, d.couplers), thetas,
+                            [q_pf[c] for c in PATELLOFEMORAL])
+    track = PatellaTrack(thetas, track_q, pf_names)
     damping = {rename[c]: v for c, v in knee_model.joint_damping.items()}
+    bodies = tuple(patella_body(b, patella_inertia) if b.name == n["patella"] else b for b in d.bodies)
     description = dataclasses.replace(d, name=f"{d.name}_contact_knee", joints=joints, coordinates=tuple(coords),
-                                      couplers=couplers, muscles=muscles,
+                                      couplers=couplers, muscles=muscles, bodies=bodies,
                                       extra={**d.extra, "contact_knee": knee_model.name})
     return ContactKnee(description=description, ligaments=ligaments, geometries=tuple(geometries),
                        compartments=dict(knee_model.compartments), excluded_pairs=knee_model.excluded_pairs,
@@ -365,7 +378,30 @@ def contact_knee_description(limb_description: LimbDescription, knee_model: Knee
                        quadriceps_point=map_point(knee_model.quadriceps_body, knee_model.quadriceps_point),
                        flexion_coordinate=n["flex"], body_map=body_map,
                        extra={"side": side, "patella_knee_angle": theta_p,
-                              "X_femur_tibia_limb0": X_FT_limb, "X_femur_patella_limb": X_FP_limb})
+                              "X_femur_tibia_limb0": X_FT_limb, "X_femur_patella_limb": X_FP_limb},
+                       patella_track=track)
+
+
+def patella_body(body, inertia: dict | None):
+    """The patella body with ``inertia`` = {"mass": m [kg], "radius_of_gyration": r_g [m]} (None: unchanged):
+    mass m and the spherical inertia m r_g² about the same centre of mass.
+
+    Why (models/gc5_ps_left_contact/README.md, "Patella inertia"): the muscle-tendon and patellar-tendon forces
+    on the free patella are applied explicitly (evaluated at the start of each discrete step), and their stiffness
+    k (≈ 1e6 N/m for the four quadriceps' tendons at gait forces plus 2e5 N/m for DM's patellar tendon) on GC5's
+    0.086 kg patella gives ω·dt = √(k/m)·dt ≈ 3.7 at dt = 1 ms: the semi-implicit Euler step is unstable for
+    ω·dt > 2. Mass scaling (as in explicit finite-element codes) moves ω·dt below 1 at the cost of an inertial
+    force m·a (≈ 1 kg · 20 m/s² = 20 N in gait) and a weight m·g on the knee, both small against kN knee loads."""
+    if inertia is None:
+        return body
+    unknown = set(inertia) - {"mass", "radius_of_gyration"}
+    if unknown:
+        raise InputError(f"knee.patella_inertia: unknown keys {sorted(unknown)} (mass, radius_of_gyration)")
+    m, rg = float(inertia.get("mass", body.mass)), float(inertia.get("radius_of_gyration", 0.0))
+    if not np.isfinite(m) or m <= 0 or not np.isfinite(rg) or rg <= 0:
+        raise InputError(f"knee.patella_inertia: mass and radius_of_gyration must be positive, got {inertia}")
+    I = m * rg * rg
+    return dataclasses.replace(body, mass=m, inertia=(I, I, I, 0.0, 0.0, 0.0))
 
 
 def _end_at_patella(m, n, X_FT, X_FP):
@@ -412,5 +448,5 @@ def load_contact_knee_limb(path=CONTACT_DIR / "limb.yaml", *, knee_model: KneeMo
     if "mesh_dir" in reg:
         reg["mesh_dir"] = path.parent / reg["mesh_dir"]
     ck = contact_knee_description(model.description, knee_model, side=str(knee.get("side", "left")),
-                                  registration=Registration(**reg))
+                                  registration=Registration(**reg), patella_inertia=knee.get("patella_inertia"))
     return dataclasses.replace(model, description=ck.description), ck

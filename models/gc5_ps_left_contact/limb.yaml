@@ -44,9 +44,11 @@ knee:
   implant: ../knee_dm_implant/knee.yaml   # DM's knee (knee.yaml + DM.osim + meshes)
   side: left                              # DM is a right knee: mirrored z -> -z
   coupled_reference_deg: 0.0              # unused (no coupled joint left)
+  patella_inertia: {mass: 1.0, radius_of_gyration: 0.03}   # mass scaling of the free patella (README: stability)
   registration:
     sagittal: femur                       # femur: DM femur sagittal axes = GC5 femur's; joint_frame: GC5 walker frame
     dm_pose: seated                       # DM knee seated at 0 deg (limb_knee.SEATED_POSE_DM) = GC5 tibia at 0 deg
     patella_knee_angle_deg: 0.0           # DM patella at that pose = GC5 patella at 0 deg (coupler)
-    quadriceps: via                       # via: GC5 quadriceps paths kept (patella via points, tibial insertion)
+    quadriceps: patella                   # patella: quadriceps end on the patella, force to the tibia via DM's PT
+                                          # (via: GC5 paths kept, patella via points, tibial insertion; README)
     mesh_dir: meshes                      # mirrored meshes (written by limb_knee.write_mirrored_meshes)

@@ -25,3 +25,11 @@ def test_contact_knee_gait_reports_tibiofemoral_loads(tmp_path):
     header = (tmp_path / "out/knee_contact.csv").read_text().splitlines()[0]
     assert header == "time,medial_N,lateral_N,total_N,patellofemoral_N"
     assert json.loads((tmp_path / "out/summary.json").read_text())["knee_contact"] == knee
+    # The free patella stays in the groove from the settled start (the registration pose at the trial's 14.5°
+    # threw it 47 mm distally within 50 ms, models/gc5_ps_left_contact/README.md).
+    rows = (tmp_path / "out/coordinates.csv").read_text().splitlines()
+    names = rows[0].split(",")
+    values = [[float(x) for x in r.split(",")] for r in rows[1:]]
+    pf_ty = [v[names.index("pf_ty_l")] for v in values]
+    pf_tx = [v[names.index("pf_tx_l")] for v in values]
+    assert max(pf_ty) - min(pf_ty) < 0.010 and max(pf_tx) - min(pf_tx) < 0.010

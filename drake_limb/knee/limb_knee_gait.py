@@ -1,0 +1,190 @@
+"""The contact knee in the gait diagram: the patella's track for the controller and the free coordinates' start.
+
+Two pieces the tracking diagram (``drake_limb.diagrams.MakeLimbDiagram``) needs when the quadriceps insert on the
+free patella (``registration.quadriceps: patella``; models/gc5_ps_left_contact/README.md):
+
+1. **Controller moment arms through the patella.** A quadriceps path that ends on the patella has no moment arm
+   about ``knee_angle_l`` at fixed patellofemoral coordinates (its length does not depend on the tibia); its knee
+   moment reaches the tibia through the patellar-tendon bundles. Recruitment (``drive_for_moments``) needs the
+   chain's effective moment arm. With the patella following the knee on a track q_pf = φ(θ), virtual work gives
+   the knee moment of a force F along a path of length L(θ, q_pf):
+
+       τ_θ,eff = −dL/dθ · F = (r_θ + r_pf · dφ/dθ) F,    r = −∂L/∂q  (the plant's moment arms)
+
+   so ``effective_moment_arms`` adds r_pf · φ'(θ) to the flexion column. φ is the LIMB's own patella kinematics
+   (GC5's coupled ``patellofemoral_l`` as a function of knee_angle_l), expressed in the DM pf_l coordinates
+   (``patella_track``, a least-squares inverse of the pf_l joint pose; exact at the registration pose, where the
+   two patellae coincide by construction). Only the controller's model uses it: the plant's forces are the true
+   path forces on the free patella (``MuscleSystem``), so any difference between φ and the simulated patella is
+   a feedback error the PID corrects.
+2. **The free coordinates' start.** The trial starts at a knee angle θ0 ≠ the registration pose's 0°; starting the
+   11 secondary coordinates at the registration pose stretches the patellar tendon (3.1 kN at θ0 = 14.5°) and the
+   patella is thrown off its track at the first step. ``settled_secondary`` finds their static equilibrium at the
+   first frame (the hanging-limb rig without the raise: every other coordinate held, flexion held at θ0, light
+   quadriceps and tibial loads), starting from the patella on its track φ(θ0).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.systems.framework import BasicVector, LeafSystem
+from scipy.interpolate import CubicSpline
+from scipy.optimize import least_squares
+
+from drake_limb.errors import InputError
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the patella track φ(θ)
+# ---------------------------------------------------------------------------------------------------------------
+
+def pose_error(X: RigidTransform, Y: RigidTransform) -> np.ndarray:
+    """6-vector [p_X − p_Y (m); axis·angle of R_Yᵀ R_X (rad)]."""
+    aa = RotationMatrix(Y.rotation().inverse().multiply(X.rotation())).ToAngleAxis()
+    return np.concatenate([X.translation() - Y.translation(), aa.angle() * aa.axis()])
+
+
+def patella_track(pf_joint, coordinates, target, thetas, q_start) -> np.ndarray:
+    """q_pf (len(thetas), len(coordinates)) with ``joint_pose(pf_joint, q_pf) = target(θ)`` (least squares,
+    continued from ``q_start`` along ``thetas``). ``target(θ)`` → RigidTransform femur → patella."""
+    from drake_limb.knee.limb_knee import joint_pose
+
+    out, q = [], np.asarray(q_start, dtype=float)
+    for th in thetas:
+        X = target(th)
+
+        def residual(x):
+            return pose_error(joint_pose(pf_joint, dict(zip(coordinates, x))), X)
+
+        sol = least_squares(residual, q, xtol=1e-12, ftol=1e-12, gtol=1e-12)
+        if np.max(np.abs(sol.fun)) > 1e-6:
+            raise InputError(f"patella track: the limb's patella pose at knee angle {np.degrees(th):.1f} deg is not "
+                             f"reachable by {pf_joint.name} (residual {np.max(np.abs(sol.fun)):.2e})")
+        q = sol.x
+        out.append(q.copy())
+    return np.array(out)
+
+
+class PatellaTrack:
+    """φ(θ) and φ'(θ): cubic splines through ``patella_track`` values (``thetas`` rad, ``q`` rows)."""
+
+    def __init__(self, thetas, q, coordinates):
+        self.thetas = np.asarray(thetas, dtype=float)
+        self.q = np.asarray(q, dtype=float)
+        self.coordinates = tuple(coordinates)
+        self._spline = CubicSpline(self.thetas, self.q, axis=0, extrapolate=True)
+        self._d = self._spline.derivative()
+
+    def __call__(self, theta):
+        return self._spline(np.clip(theta, self.thetas[0], self.thetas[-1]))
+
+    def slope(self, theta):
+        """dφ/dθ, held constant beyond the table (clipped θ)."""
+        return self._d(np.clip(theta, self.thetas[0], self.thetas[-1]))
+
+
+def effective_moment_arms(R: np.ndarray, theta: float, flex_v: int, pf_v, track: PatellaTrack) -> np.ndarray:
+    """R (n, nv) with the flexion column r_θ + r_pf · φ'(θ) (module docstring, 1). Other columns unchanged."""
+    R = np.array(R, dtype=float, copy=True)
+    R[:, flex_v] += R[:, np.asarray(pf_v)] @ track.slope(theta)
+    return R
+
+
+class PatellaMomentArms(LeafSystem):
+    """Inputs ``moment_arms`` (n·nv, row-major, the MuscleSystem's) and ``plant_state``; output ``moment_arms``
+    with the flexion column through the patella track (``effective_moment_arms``). For the controller only."""
+
+    def __init__(self, n: int, nq: int, nv: int, flex_q: int, flex_v: int, pf_v, track: PatellaTrack):
+        super().__init__()
+        self.set_name("patella_moment_arms")
+        self._n, self._nq, self._nv = n, nq, nv
+        self._fq, self._fv, self._pf, self._track = flex_q, flex_v, np.asarray(pf_v), track
+        self._r = self.DeclareVectorInputPort("moment_arms", n * nv)
+        self._x = self.DeclareVectorInputPort("plant_state", nq + nv)
+        self.DeclareVectorOutputPort("moment_arms", n * nv, self._calc)
+
+    def _calc(self, context, output: BasicVector):
+        R = self._r.Eval(context).reshape(self._n, self._nv)
+        theta = float(self._x.Eval(context)[self._fq])
+        output.SetFromVector(effective_moment_arms(R, theta, self._fv, self._pf, self._track).ravel())
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# the free coordinates' start
+# ---------------------------------------------------------------------------------------------------------------
+
+def settled_secondary(knee, prescribed: dict, frame: dict, *, settle_s: float = 0.25, time_step: float = 1e-3,
+                      quadriceps_load_N: float = 100.0, tibial_load_N: float = 300.0) -> dict:
+    """The knee's secondary coordinates at static equilibrium in the limb posed at ``frame`` (coordinate → value,
+    incl. the flexion): ``MakeHangingLimbKneeRig`` with no raise, the flexion held, every ``prescribed``
+    coordinate (→ (kp, kd)) held, the patella started on its track φ(θ0), ``settle_s`` of simulation. Returns
+    secondary coordinate → value. Raises ``InputError`` if the settle does not come to rest."""
+    from drake_limb.knee.limb_knee_rig import MakeHangingLimbKneeRig, simulate
+
+    flex = knee.flexion_coordinate
+    theta0 = float(frame[flex])
+    start = dict(frame)
+    track = knee.patella_track
+    if track is not None:
+        start.update(dict(zip(track.coordinates, map(float, track(theta0)))))
+    rig = MakeHangingLimbKneeRig(knee, prescribed, start, time_step=time_step, raise_m=0.0,
+                                 start_deg=np.degrees(theta0), end_deg=np.degrees(theta0), settle_s=settle_s,
+                                 hold_s=0.0, quadriceps_load_N=quadriceps_load_N, tibial_load_N=tibial_load_N)
+    sim, _ = simulate(rig)
+    plant = rig.plant
+    ctx = plant.GetMyContextFromRoot(sim.get_context())
+    q, v = plant.GetPositions(ctx), plant.GetVelocities(ctx)
+    names = knee.secondary_coordinates
+    speed = max(abs(v[rig.limb.v_index(c)]) for c in names)
+    if not np.all(np.isfinite(q)) or speed > 0.05:
+        raise InputError(f"contact knee: the secondary coordinates did not settle at the first frame (knee angle "
+                         f"{np.degrees(theta0):.1f} deg) in {settle_s} s (max speed {speed:.3g}); likely cause: "
+                         "the registration or the ligament slack lengths")
+    return {c: float(q[rig.q_index(c)]) for c in names}
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# hooks of the tracking diagram (drake_limb.diagrams.MakeLimbDiagram); knee None: no-ops
+# ---------------------------------------------------------------------------------------------------------------
+
+def _track_indices(knee, limb):
+    track = knee.patella_track
+    return limb.q_index(knee.flexion_coordinate), limb.v_index(knee.flexion_coordinate), \
+        [limb.v_index(c) for c in track.coordinates]
+
+
+def knee_moment_arms(knee, limb, R: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The controller's moment arms (n, nv) at positions q (``effective_moment_arms``); R unchanged without a
+    contact knee or a patella track."""
+    if knee is None or knee.patella_track is None:
+        return R
+    fq, fv, pf_v = _track_indices(knee, limb)
+    return effective_moment_arms(R, float(q[fq]), fv, pf_v, knee.patella_track)
+
+
+def AddKneeMomentArms(builder, knee, limb, moment_arms_port, state_port):
+    """``moment_arms_port`` through a ``PatellaMomentArms`` system (the port itself without a contact knee)."""
+    if knee is None or knee.patella_track is None:
+        return moment_arms_port
+    fq, fv, pf_v = _track_indices(knee, limb)
+    nq, nv = limb.plant.num_positions(), limb.plant.num_velocities()
+    system = builder.AddSystem(PatellaMomentArms(moment_arms_port.size() // nv, nq, nv, fq, fv, pf_v,
+                                                 knee.patella_track))
+    builder.Connect(moment_arms_port, system.GetInputPort("moment_arms"))
+    builder.Connect(state_port, system.GetInputPort("plant_state"))
+    return system.GetOutputPort("moment_arms")
+
+
+def knee_start_positions(knee, limb, q_ref: np.ndarray, prescribed: dict) -> np.ndarray:
+    """``q_ref`` (rows of plant positions) with the knee's secondary coordinates at ``settled_secondary`` of the
+    first row (every row: the references of free coordinates are not tracked; they seed the feedforward)."""
+    if knee is None:
+        return q_ref
+    coords = [c.name for c in knee.description.coordinates]
+    frame = {c: float(q_ref[0, limb.q_index(c)]) for c in coords if c not in knee.secondary_coordinates}
+    settled = settled_secondary(knee, prescribed, frame)
+    q_ref = np.array(q_ref, copy=True)
+    for c, v in settled.items():
+        q_ref[:, limb.q_index(c)] = v
+    return q_ref
