@@ -3,7 +3,7 @@
 # foot welded to ground, zero ground force. Regenerate the trial with
 # `python benchmarks/bench_chair_rise.py` (or drake_limb.optimization.predictive.predict).
 name: chair_rise
-model: ../models/moco_squat_to_stand/limb.yaml
+model: ../models/moco_squat_to_stand/limb_bilateral.yaml
 trial:
   coordinates: ../results/chair_rise/chair_rise_predicted.mot
   grf: ../results/chair_rise/chair_rise_zero_grf.mot

@@ -1,13 +1,18 @@
-# Predictive sit-to-stand (chair rise) on OpenSim Moco's squat-to-stand model (models/moco_squat_to_stand),
-# by trapezoidal direct collocation (drake_limb.optimization.predictive). Boundary poses follow Moco's
-# exampleSquatToStand: hip_flexion_r -2 rad, knee_angle_r -2 rad, ankle_angle_r -0.5 rad at rest -> all 0 at rest,
-# fixed T = 1 s. This model's signs: hip_flexion_r + = hip extension, knee_angle_r + = extension,
-# ankle_angle_r + = plantarflexion (reversed joints: the foot is the root).
+# Predictive sit-to-stand (chair rise) by trapezoidal direct collocation (drake_limb.optimization.predictive) on
+# OpenSim Moco's squat-to-stand model as ONE SIDE OF A BILATERAL RISE (models/moco_squat_to_stand/limb_bilateral.yaml:
+# half the pelvis and trunk on this leg; soleus passive force off as in Moco's example). No seat is modelled: the
+# motion starts from a static hold at a seat-off pose with the centre of mass over the foot (hip 115 deg, knee 92 deg
+# flexion, ankle 25 deg dorsiflexion; the ankle's gravity moment there is -1.4 N m) and ends standing at rest,
+# zero speed AND acceleration at both ends (static_ends), fixed T = 1 s. Moco's exampleSquatToStand starts from a
+# deeper squat (hip and knee 2 rad, ankle 0.5 rad), whose centre of mass is 14 cm behind the foot's origin.
+# This model's signs: hip_flexion_r + = hip extension, knee_angle_r + = extension, ankle_angle_r + = plantarflexion
+# (reversed joints: the foot is the root).
 name: chair_rise_predict
-model: ../models/moco_squat_to_stand/limb.yaml
+model: ../models/moco_squat_to_stand/limb_bilateral.yaml
 duration: 1.0                # s, fixed (Moco: setTimeBounds(0, 1))
 knots: 51                    # h = 20 ms
-initial_deg: {hip_flexion_r: -114.59156, knee_angle_r: -114.59156, ankle_angle_r: -28.64789}
+initial_deg: {hip_flexion_r: -115.0, knee_angle_r: -92.0, ankle_angle_r: -25.0}
+static_ends: true           # v = 0 and vdot = 0 at both ends
 final_deg: {hip_flexion_r: 0.0, knee_angle_r: 0.0, ankle_angle_r: 0.0}
 weights: {activation: 1.0, tracking: 0.0, reserve: 1.0, excitation: 0.001}   # no tracking term
 reserve_limit: 100.0         # N m per coordinate, cost 1/(N m)^2

@@ -69,11 +69,51 @@ def load_limb_model(path, *, mass: float | None = None, height: float | None = N
                       height=float(spec["height"]),
                       coupled_reference=np.deg2rad(float(spec.get("knee", {}).get("coupled_reference_deg", -20))),
                       source=src)
+    model = _adjust(model, spec, src)
     mass_ratio = 1.0 if mass is None else float(mass) / model.mass
     length_ratio = 1.0 if height is None else float(height) / model.height
     if mass_ratio != 1.0 or length_ratio != 1.0:
         model = scale(model, mass_ratio=mass_ratio, length_ratio=length_ratio)
     return model
+
+
+_MUSCLE_FIELDS = ("max_isometric_force", "optimal_fiber_length", "tendon_slack_length", "max_contraction_velocity",
+                  "tendon_strain_at_one_norm_force", "passive_fiber_strain_at_one_norm_force")
+
+
+def _adjust(model: LimbModel, spec: dict, src: str) -> LimbModel:
+    """The limb file's stated departures from the .osim: ``body_mass_scale`` (body → factor on mass and inertia,
+    e.g. one side of a symmetric two-legged task carries half the pelvis and trunk) and ``muscle_overrides``
+    (muscle → {parameter: value}, Muscle field names)."""
+    d = model.description
+    scales = spec.get("body_mass_scale") or {}
+    overrides = spec.get("muscle_overrides") or {}
+    if not isinstance(scales, dict) or not isinstance(overrides, dict):
+        raise InputError("body_mass_scale and muscle_overrides must be mappings", src)
+    unknown = set(scales) - {b.name for b in d.bodies}
+    if unknown:
+        raise InputError(f"body_mass_scale names bodies {sorted(unknown)} that are not in the model", src)
+    for name, s in scales.items():
+        if not isinstance(s, (int, float)) or not np.isfinite(s) or s <= 0:
+            raise InputError(f"body_mass_scale.{name} must be a positive number, got {s!r}", src)
+    unknown = set(overrides) - {m.name for m in d.muscles}
+    if unknown:
+        raise InputError(f"muscle_overrides names muscles {sorted(unknown)} that are not in the model", src)
+    for name, fields in overrides.items():
+        bad = set(fields or {}) - set(_MUSCLE_FIELDS)
+        if not isinstance(fields, dict) or bad:
+            raise InputError(f"muscle_overrides.{name}: unknown fields {sorted(bad)} (allowed: {_MUSCLE_FIELDS})", src)
+    if not scales and not overrides:
+        return model
+    bodies = tuple(dataclasses.replace(b, mass=b.mass * scales[b.name], inertia=tuple(scales[b.name] * i
+                                                                                      for i in b.inertia))
+                   if b.name in scales else b for b in d.bodies)
+    try:  # (Muscle validates the values)
+        muscles = tuple(dataclasses.replace(m, **{k: float(v) for k, v in overrides[m.name].items()})
+                        if m.name in overrides else m for m in d.muscles)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"muscle_overrides: {exc}", src) from None
+    return dataclasses.replace(model, description=dataclasses.replace(d, bodies=bodies, muscles=muscles))
 
 
 def _scale_point(p: PathPoint, s: float) -> PathPoint:

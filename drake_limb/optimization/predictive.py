@@ -61,6 +61,7 @@ DEFAULTS = {
     "output": {"coordinates": None, "grf": None, "rate_hz": 200.0, "grf_body": "calcn_r"},
     "quadriceps": [],
     "knee_joint": None,
+    "static_ends": False,
 }
 
 
@@ -87,6 +88,7 @@ class PredictiveSpec:
     grf_body: str
     quadriceps: tuple[str, ...]
     knee_joint: str | None
+    static_ends: bool = False   # also zero acceleration at both ends: the motion starts and ends from a hold
 
     def replace(self, **kw) -> "PredictiveSpec":
         return dataclasses.replace(self, **kw)
@@ -118,7 +120,8 @@ def load_predictive_spec(path) -> PredictiveSpec:
         solver=str(d["solver"]), tolerance=float(d["tolerance"]), max_iterations=int(d["max_iterations"]),
         torque_scale=float(d["torque_scale"]), coordinates_out=rel(d["output"]["coordinates"]),
         grf_out=rel(d["output"]["grf"]), rate_hz=float(d["output"]["rate_hz"]),
-        grf_body=str(d["output"]["grf_body"]), quadriceps=tuple(d["quadriceps"]), knee_joint=d["knee_joint"])
+        grf_body=str(d["output"]["grf_body"]), quadriceps=tuple(d["quadriceps"]), knee_joint=d["knee_joint"],
+        static_ends=bool(d["static_ends"]))
 
 
 @dataclass
@@ -169,7 +172,8 @@ def build_predictive_problem(spec: PredictiveSpec) -> PredictiveProblem:
         dyn, times, q_full, v_full, vd_full, q_full[:, dyn.qi], grf=None,
         tau_act=np.full(n, spec.tau_act), tau_deact=np.full(n, spec.tau_deact), weights=spec.weights,
         activation_bounds=spec.activation_bounds, reserve_bound=spec.reserve_limit, q_bounds=q_bounds,
-        boundary={"initial": {"q": q0, "v": zeros}, "final": {"q": q1, "v": zeros}},
+        boundary={"initial": {"q": q0, "v": zeros, "vdot": zeros if spec.static_ends else None},
+                  "final": {"q": q1, "v": zeros, "vdot": zeros if spec.static_ends else None}},
         torque_scale=spec.torque_scale, muscles=[m.name for m in desc.muscles])
     N = len(times)
     problem.set_initial_guess(a=np.full((N, n), 0.1), u=np.full((N, n), 0.1))

@@ -113,7 +113,9 @@ class TrapezoidalTracking:
         activation_bounds: (lo, hi) for a and u.
         reserve_bound: |r| ≤ reserve_bound [N m]; None disables the reserves (r ≡ 0).
         q_bounds: (lo (k,), hi (k,)) or None.
-        boundary: optional {"initial"|"final": {"q": (k,), "v": (k,)}} fixed boundary values.
+        boundary: optional {"initial"|"final": {"q": (k,), "v": (k,), "vdot": (k,)}} fixed boundary values
+            (zero ``v`` and ``vdot``: the motion starts or ends from a static hold). A boundary ``q`` outside
+            ``q_bounds`` is refused before solving (InputError naming the coordinate).
         torque_scale: the dynamics residual is divided by it [N m].
     """
 
@@ -204,7 +206,14 @@ class TrapezoidalTracking:
             spec = (boundary or {}).get(where)
             if spec is None:
                 continue
-            for key, X in (("q", self.Q), ("v", self.V)):
+            if q_bounds is not None and spec.get("q") is not None:
+                for name, x, a, b in zip(dynamics.tracked, spec["q"], *q_bounds):
+                    if not a - 1e-9 <= x <= b + 1e-9:
+                        raise InputError(f"{where} {name} = {np.degrees(x):.2f} deg is outside the coordinate's "
+                                         f"range [{np.degrees(a):.2f}, {np.degrees(b):.2f}] deg: move the pose "
+                                         f"inside the range (or widen the range in the model)")
+                spec = {**spec, "q": np.clip(spec["q"], *q_bounds)}  # (rounding of deg -> rad at a bound)
+            for key, X in (("q", self.Q), ("v", self.V), ("vdot", self.Vd)):
                 if spec.get(key) is not None:
                     val = np.asarray(spec[key], dtype=float)
                     b = prog.AddBoundingBoxConstraint(val, val, X[row])

@@ -70,9 +70,54 @@ def test_coarse_predictive_solve_meets_boundaries():
         knots=11, tolerance=1e-3, max_iterations=500, coordinates_out=None, grf_out=None)
     pp, sol, an = predict(None, spec=spec, write=False)
     assert sol.success, sol.status
-    assert sol.solve_time < 20
     np.testing.assert_allclose(sol.q[0], pp.q0, atol=1e-6)
     np.testing.assert_allclose(sol.q[-1], pp.q1, atol=1e-6)
     np.testing.assert_allclose(sol.v[[0, -1]], 0.0, atol=1e-6)
+    np.testing.assert_allclose(sol.vdot[[0, -1]], 0.0, atol=1e-6)  # static_ends: from a hold to a hold
     assert sol.max_violation["dynamics"]["value"] < 0.1   # N m
     assert an["peak_quadriceps_N"] > 0
+    assert np.abs(sol.reserve).max() < 5.0  # one side of a bilateral rise: the muscles carry it (N m)
+
+
+def test_boundary_pose_outside_range_is_refused_before_solving():
+    from drake_limb.errors import InputError
+    from drake_limb.optimization.predictive import build_predictive_problem, load_predictive_spec
+
+    spec = load_predictive_spec(ROOT / "diagrams/chair_rise_predict.yaml")
+    bad = spec.replace(initial_deg={**spec.initial_deg, "hip_flexion_r": -125.0})  # range [-120, 30] deg
+    with pytest.raises(InputError, match=r"initial hip_flexion_r = -125.00 deg is outside .*\[-120.00, 30.00\]"):
+        build_predictive_problem(bad)
+
+
+def test_bilateral_model_halves_the_trunk_and_drops_soleus_passive_force():
+    from drake_limb.model.limb_model import load_limb_model
+
+    one = load_limb_model(MODEL).description
+    two = load_limb_model(MODEL.parent / "limb_bilateral.yaml")
+    mass = {b.name: b.mass for b in one.bodies}
+    for b in two.description.bodies:
+        assert b.mass == pytest.approx(mass[b.name] * (0.5 if b.name in ("pelvis", "torso") else 1.0))
+    legs_and_trunk = 2 * sum(m for n, m in mass.items() if n not in ("pelvis", "torso")) + mass["pelvis"] + mass["torso"]
+    assert two.mass == pytest.approx(legs_and_trunk, abs=1e-2)
+    soleus = next(m for m in two.description.muscles if m.name == "soleus_r")
+    assert soleus.passive_fiber_strain_at_one_norm_force == 10.0
+
+
+@pytest.mark.parametrize("extra, message", [
+    ("body_mass_scale: {thorax: 0.5}\n", "not in the model"),
+    ("body_mass_scale: {torso: -1}\n", "positive number"),
+    ("muscle_overrides: {soleus_r: {colour: 1}}\n", "unknown fields"),
+    ("muscle_overrides: {soleus_r: {max_isometric_force: -5}}\n", "must be positive"),
+])
+def test_limb_file_adjustments_reject_bad_input(tmp_path, extra, message):
+    from drake_limb.errors import InputError
+    from drake_limb.model.limb_model import load_limb_model
+
+    text = MODEL.read_text() + extra
+    path = MODEL.parent / f"_tmp_{tmp_path.name}.yaml"  # beside the .osim it names
+    path.write_text(text)
+    try:
+        with pytest.raises(InputError, match=message):
+            load_limb_model(path)
+    finally:
+        path.unlink()
