@@ -263,6 +263,10 @@ def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
         raise InputError(f"trial.grf_body {grf_body!r} is not a body of the model", scenario.source)
     tau_id = inverse_dynamics(limb, trial, times, grf_body)
     settle = scenario.number("simulation.settle_s")
+    if settle > 0 and trial.start - settle < -1e-9:  # Drake's periodic (plant) updates start at t = 0
+        raise InputError(f"simulation.settle_s = {settle} s would start before t = 0 (trial.start = {trial.start} s), "
+                         "where the discrete plant does not step: shorten the settling phase or start the window "
+                         "later", scenario.source)
     if settle > 0:
         # A settling phase before the window: every reference held at its first value (zero speed), the ground
         # force and feedforward too, so that free coordinates (a contact knee's) find their equilibrium first.

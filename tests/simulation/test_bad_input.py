@@ -86,6 +86,12 @@ def test_bad_scenario_field(tmp_path, capsys):
     assert "controller.gains.knee_angle_r" in err
 
 
+def test_settling_before_time_zero_is_refused(tmp_path, capsys):
+    """Drake's periodic plant updates start at t = 0: a settling phase before it would silently not settle."""
+    err = _run(capsys, scenario_file(tmp_path, **{"simulation.settle_s": 0.7}), tmp_path / "out")  # start 0.618 s
+    assert "simulation.settle_s" in err and "before t = 0" in err
+
+
 def test_diverging_simulation_names_time_and_quantity(tmp_path, capsys):
     zero = [0.0, 0.0, 0.0]
     path = scenario_file(tmp_path, **{"controller.gains": {"hip_flexion_r": zero, "knee_angle_r": zero,
