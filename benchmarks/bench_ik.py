@@ -1,12 +1,27 @@
-"""Whole-trial marker IK of subject01_walk.trc (151 frames) on the bundled scaled gait2392 limb.
+"""Marker IK benchmark: subject01 walk against OpenSim (shipped IK file and OpenSim 4.6 run here), DM trials.
 
-Prints per-coordinate RMSE against OpenSim's subject01_walk1_ik.mot over the overlapping 0.5-2.5 s, marker
-residual RMS / max and frames per second, for two setups: all coordinates free, and subtalar/mtp locked at
-OpenSim's values (its file holds them constant). Run: ``python benchmarks/bench_ik.py``.
+subject01 (``subject01_walk.trc``, 151 frames, on OpenSim's scaled ``subject01_simbody.osim`` with its placed
+markers). Three IK setups, each solved by drake_limb AND by OpenSim 4.6's InverseKinematicsTool (``import opensim``;
+skipped if absent) with identical markers, weights and locked coordinates:
+
+- ``right_free``: pelvis + right-leg markers (15), weights 1, all coordinates free (the limb plant);
+- ``right_locked``: the same with subtalar/mtp locked at the shipped file's constants (5.0434°, 0);
+- ``both_legs``: pelvis + both legs (27 markers in the walk), thigh-cluster markers weighted 0.1, subtalar/mtp of
+  both legs locked (``drake-limb ik --both-legs`` with ``models/markers/subject01_gait2392_both_legs.yaml``).
+
+Reported: per-coordinate RMSE against the shipped ``subject01_walk1_ik.mot`` over the overlapping 0.5-2.5 s
+(121 frames), the largest |difference| from OpenSim's own IK of the same setup, marker residual RMS (mean over
+frames) and max (over frames and markers) [mm] for both solvers, and frames per second. Also the residuals of the
+shipped file's own pose in the model. DM (``DM_smooth1_new.trc``, ``DM_bouncy5_new.trc``) on the hinge-knee DM
+limb: marker RMS / max and frames/s. Run: ``python benchmarks/bench_ik.py`` (prints JSON).
 """
 
+import contextlib
 import json
+import os
 import sys
+import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -14,42 +29,182 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from drake_limb.io.osim import read_osim  # noqa: E402
 from drake_limb.io.storage import read_storage  # noqa: E402
-from drake_limb.kinematics.ik import make_ik  # noqa: E402
-from drake_limb.kinematics.markers import MARKER_DIR, MarkerSet, load_marker_set  # noqa: E402
+from drake_limb.kinematics.ik import both_legs, make_ik, make_osim_ik  # noqa: E402
+from drake_limb.kinematics.markers import MARKER_DIR, RIGHT_LIMB, MarkerSet, load_marker_set  # noqa: E402
 from drake_limb.kinematics.trc import read_trc  # noqa: E402
 from drake_limb.model.limb_model import load_limb_model  # noqa: E402
 
 DATA = Path("/work/shared/data/opensim_subject01_walk")
+OSIM = ROOT / "models/gait2392_subject01/subject01_simbody.osim"
+WALK = DATA / "experimental/subject01_walk.trc"
+REF = DATA / "gait2392/subject01_walk1_ik.mot"
+DM = Path("/work/shared/data/grand_challenge_DM_sixth_jam/experimental_data/motion_analysis")
+SUBTALAR = np.deg2rad(5.0433832)   # the shipped file holds subtalar at this constant and mtp at 0
+COMPARED = ("pelvis_tilt", "pelvis_list", "pelvis_rotation", "hip_flexion_r", "hip_adduction_r", "hip_rotation_r",
+            "knee_angle_r", "ankle_angle_r")
+
+
+def _in_trial(ms, trial):
+    return MarkerSet(tuple(m for m in ms.markers if m.name in trial.markers), ms.source)
+
+
+def setups(trial):
+    model = load_limb_model(ROOT / "models/gait2392_subject01/limb.yaml")
+    right = _in_trial(load_marker_set(MARKER_DIR / "subject01_gait2392.yaml"), trial)
+    both = _in_trial(load_marker_set(MARKER_DIR / "subject01_gait2392_both_legs.yaml"), trial)
+    lock_r = {"subtalar_angle_r": SUBTALAR, "mtp_angle_r": 0.0}
+    lock_both = dict(lock_r, subtalar_angle_l=SUBTALAR, mtp_angle_l=0.0)
+    desc = read_osim(OSIM, body_map=both_legs(RIGHT_LIMB), muscles=[])
+    return {
+        "right_free": (lambda: make_ik(model, right), right, {}),
+        "right_locked": (lambda: make_ik(model, right, locked=lock_r), right, lock_r),
+        "both_legs": (lambda: make_osim_ik(desc, both, locked=lock_both, coupled_reference=model.coupled_reference),
+                      both, lock_both),
+    }
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """Silence file descriptor 1 (OpenSim prints its model summary from C++, past sys.stdout)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    with open(os.devnull, "w") as devnull:
+        os.dup2(devnull.fileno(), 1)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+
+
+def opensim_ik(markers: MarkerSet, locked: dict, out_dir: Path):
+    """OpenSim 4.6 IK of the walk on subject01_simbody.osim: only ``markers`` (with their weights), ``locked``
+    coordinates as IKCoordinateTasks of weight 1e6 at the value. Returns (time, {coord: deg}, rms, max, wall)."""
+    import opensim as osim
+
+    osim.Logger.setLevelString("error")
+    model = osim.Model(str(OSIM))
+    tool = osim.InverseKinematicsTool()
+    tool.setModel(model)
+    tool.setMarkerDataFileName(str(WALK))
+    tasks = osim.IKTaskSet()
+    weights = {m.name: m.weight for m in markers.markers}
+    for i in range(model.getMarkerSet().getSize()):
+        name = model.getMarkerSet().get(i).getName()
+        t = osim.IKMarkerTask()
+        t.setName(name)
+        t.setApply(name in weights)
+        t.setWeight(weights.get(name, 0.0))
+        tasks.cloneAndAppend(t)
+    for name, value in locked.items():
+        t = osim.IKCoordinateTask()
+        t.setName(name)
+        t.setApply(True)
+        t.setWeight(1e6)
+        t.setValueType(osim.IKCoordinateTask.ManualValue)
+        t.setValue(value)
+        tasks.cloneAndAppend(t)
+    tool.set_IKTaskSet(tasks)
+    tool.setStartTime(0.0)
+    tool.setEndTime(2.5)
+    tool.set_accuracy(1e-6)
+    tool.set_report_errors(True)
+    tool.setResultsDir(str(out_dir))
+    tool.setOutputMotionFileName(str(out_dir / "ik.mot"))
+    with _quiet_stdout():
+        t0 = time.perf_counter()
+        tool.run()
+        wall = time.perf_counter() - t0
+    mot = read_storage(out_dir / "ik.mot")
+    err = read_storage(out_dir / "_ik_marker_errors.sto")
+    return mot.time, {c: mot.column(c) for c in COMPARED}, err.column("marker_error_RMS"), \
+        err.column("marker_error_max"), wall
+
+
+def rmse_vs(time, deg, ref):
+    ok = time >= ref.time[0] - 1e-9
+    return int(ok.sum()), {c: float(np.sqrt(np.mean((deg[c][ok] - np.interp(time[ok], ref.time, ref.column(c))) ** 2)))
+                           for c in COMPARED}
+
+
+def reference_pose_residuals(trial, ref):
+    """Marker residuals of the shipped file's pose in the model (pelvis + right leg, 15 markers)."""
+    model = load_limb_model(ROOT / "models/gait2392_subject01/limb.yaml")
+    ik = make_ik(model, _in_trial(load_marker_set(MARKER_DIR / "subject01_gait2392.yaml"), trial))
+    X = trial.select(ik.names).positions
+    per, rms = [], []
+    for k, t in enumerate(trial.time):
+        if t < ref.time[0] - 1e-9:
+            continue
+        q = ik.q0.copy()
+        for j, c in enumerate(ik.coordinates):
+            v = float(np.interp(t, ref.time, ref.column(c)))
+            q[ik.lp.q_index(c)] = np.deg2rad(v) if ik.rotational[j] else v
+        e = np.linalg.norm(ik.marker_positions(q) - X[k], axis=1)
+        per.append(e)
+        rms.append(np.sqrt(np.mean(e ** 2)))
+    per = np.array(per)
+    return {"marker_rms_mean_mm": round(1000 * float(np.mean(rms)), 2),
+            "per_marker_rms_mm": {n: round(1000 * float(np.sqrt(np.mean(per[:, j] ** 2))), 1)
+                                  for j, n in enumerate(ik.names)}}
 
 
 def main():
-    model = load_limb_model(ROOT / "models/gait2392_subject01/limb.yaml")
-    trial = read_trc(DATA / "experimental/subject01_walk.trc")
-    ref = read_storage(DATA / "gait2392/subject01_walk1_ik.mot")
-    ms = load_marker_set(MARKER_DIR / "subject01_gait2392.yaml")
-    ms = MarkerSet(tuple(m for m in ms.markers if m.name in trial.markers), ms.source)
-    out = {}
-    for label, locked in (("free", {}), ("subtalar_mtp_locked",
-                                         {"subtalar_angle_r": np.deg2rad(5.0433832), "mtp_angle_r": 0.0})):
-        ik = make_ik(model, ms, locked=locked)
+    trial = read_trc(WALK)
+    ref = read_storage(REF)
+    out = {"reference_pose_in_model": reference_pose_residuals(trial, ref)}
+    try:
+        import opensim  # noqa: F401
+        have_opensim = True
+    except ImportError:
+        have_opensim = False
+    for label, (build, markers, locked) in setups(trial).items():
+        ik = build()
         res = ik.solve(trial)
-        ok = res.time >= ref.time[0] - 1e-9
-        deg = res.degrees()
-        rmse = {}
-        for j, c in enumerate(res.coordinates):
-            if c in locked:
-                continue
-            d = deg[ok, j] - np.interp(res.time[ok], ref.time, ref.column(c))
-            rmse[c] = float(np.sqrt(np.mean(d ** 2))) * (1.0 if res.rotational[j] else 1000.0)
+        deg = {c: res.degrees()[:, res.coordinates.index(c)] for c in COMPARED}
+        n, rmse = rmse_vs(res.time, deg, ref)
         s = res.summary()
-        out[label] = {"rmse_vs_opensim (deg; translations mm)": {k: round(v, 2) for k, v in rmse.items()},
-                      "frames_compared": int(ok.sum()),
-                      "marker_rms_mean_mm": round(1000 * s["marker_rms_mean_m"], 2),
-                      "marker_rms_max_mm": round(1000 * s["marker_rms_max_m"], 2),
-                      "marker_error_max_mm": round(1000 * s["marker_error_max_m"], 2),
-                      "frames": s["frames"], "wall_s": round(s["wall_time_s"], 3),
-                      "frames_per_second": round(s["frames_per_second"], 1)}
+        ok = res.time >= ref.time[0] - 1e-9
+        full = np.array([m.weight == 1.0 for m in ik.marker_set.markers])
+        e_full = res.marker_errors[:, full]
+        rms_full = np.sqrt(np.nanmean(e_full ** 2, axis=1))
+        row = {"markers": len(markers.names),
+               "rmse_vs_shipped_deg": {c: round(v, 2) for c, v in rmse.items()}, "frames_compared": n,
+               "ours": {"marker_rms_mean_mm": round(1000 * s["marker_rms_mean_m"], 2),
+                        "marker_rms_mean_0.5-2.5s_mm": round(1000 * float(res.residual_rms[ok].mean()), 2),
+                        "marker_error_max_mm": round(1000 * s["marker_error_max_m"], 2),
+                        "weight_1_markers": int(full.sum()),
+                        "marker_rms_mean_weight_1_mm": round(1000 * float(rms_full.mean()), 2),
+                        "marker_error_max_weight_1_mm": round(1000 * float(np.nanmax(e_full)), 2),
+                        "frames_per_second": round(s["frames_per_second"], 1)}}
+        if have_opensim:
+            with tempfile.TemporaryDirectory() as tmp:
+                t_os, deg_os, rms_os, max_os, wall = opensim_ik(markers, locked, Path(tmp))
+            _, rmse_os = rmse_vs(t_os, deg_os, ref)
+            ours_at = {c: np.interp(t_os, res.time, deg[c]) for c in COMPARED}
+            row["opensim"] = {"rmse_vs_shipped_deg": {c: round(v, 2) for c, v in rmse_os.items()},
+                              "max_abs_diff_from_ours_deg": round(max(float(np.max(np.abs(ours_at[c] - deg_os[c])))
+                                                                      for c in COMPARED), 4),
+                              "marker_rms_mean_mm": round(1000 * float(np.mean(rms_os)), 2),
+                              "marker_error_max_mm": round(1000 * float(np.max(max_os)), 2),
+                              "frames_per_second": round(len(t_os) / wall, 1)}
+        out[label] = row
+    dm_model = load_limb_model(ROOT / "models/dm_right_hinge/limb.yaml")
+    dm_markers = load_marker_set(MARKER_DIR / "dm_right.yaml")
+    if DM.is_dir():
+        for t in ("smooth1", "bouncy5"):
+            data = read_trc(DM / f"DM_{t}_new.trc")
+            res = make_ik(dm_model, dm_markers, locked={"mtp_angle_r": 0.0}).solve(data)
+            s = res.summary()
+            never = [k for k, v in res.missing.items() if v == len(res.time)]
+            out[f"dm_{t}"] = {"frames": s["frames"], "markers_used": int(res.markers_used.max()),
+                              "markers_never_seen": never,
+                              "marker_rms_mean_mm": round(1000 * s["marker_rms_mean_m"], 2),
+                              "marker_rms_max_mm": round(1000 * s["marker_rms_max_m"], 2),
+                              "marker_error_max_mm": round(1000 * s["marker_error_max_m"], 2),
+                              "frames_per_second": round(s["frames_per_second"], 1)}
     print(json.dumps(out, indent=2))
 
 

@@ -4,7 +4,9 @@ Without ``--static``: IK of the trial on the model as it is, with ``--markers`` 
 ``models/markers/subject01_gait2392.yaml``). With ``--static``: the model's ``.osim`` is first scaled to the subject
 from the static trial (markers: ``--markers``, default the right-limb + pelvis markers of the model's own
 ``<MarkerSet>``; for the generic gait2392, which has none, ``models/markers/gait2392_generic.yaml``), written to ``DIR/model/`` (``scaled.osim`` + ``limb.yaml``), and IK runs on the scaled model with
-the markers scaled alike. Writes ``DIR/ik.mot`` (degrees; usable as a scenario's ``trial.coordinates``),
+the markers scaled alike. With ``--both-legs`` the IK runs on the pelvis and both legs of the model's ``.osim``
+(markers on the other leg under OpenSim's body names, e.g. ``models/markers/subject01_gait2392_both_legs.yaml``).
+Gaps (empty fields or 0,0,0) are left out of their frames' fits and counted; markers never seen are listed. Writes ``DIR/ik.mot`` (degrees; usable as a scenario's ``trial.coordinates``),
 ``DIR/ik_residuals.csv`` (per-frame marker residual RMS / max [m], markers used) and ``DIR/ik_summary.json``.
 """
 
@@ -29,6 +31,9 @@ def add_ik_parser(sub) -> None:
     p.add_argument("--mass", type=float, default=None, help="subject mass [kg] for scaling (default: the model's)")
     p.add_argument("--lock", action="append", default=[], metavar="COORD=VALUE",
                    help="hold a coordinate fixed (degrees for rotations, m for translations); repeatable")
+    p.add_argument("--both-legs", action="store_true",
+                   help="solve on the pelvis and both legs of the model's .osim (the other leg's markers inform the "
+                        "pelvis pose through its hip); ik.mot then also holds the other leg's coordinates")
 
 
 def _locks(specs, description) -> dict:
@@ -46,9 +51,10 @@ def _locks(specs, description) -> dict:
     return out
 
 
-def run_ik(trial, model_path, out, *, markers=None, static=None, mass=None, lock=(), quiet=False) -> dict:
+def run_ik(trial, model_path, out, *, markers=None, static=None, mass=None, lock=(), both_legs=False,
+           quiet=False) -> dict:
     from drake_limb.io.storage import write_csv
-    from drake_limb.kinematics.ik import make_ik
+    from drake_limb.kinematics.ik import both_legs as _both_legs, make_ik, make_osim_ik
     from drake_limb.kinematics.trc import read_trc
     from drake_limb.model.limb_model import load_limb_model
 
@@ -85,14 +91,27 @@ def run_ik(trial, model_path, out, *, markers=None, static=None, mass=None, lock
         ms = load_marker_set(markers or MARKER_DIR / "subject01_gait2392.yaml")
     absent = [n for n in ms.names if n not in data.markers]
     ms = MarkerSet(tuple(m for m in ms.markers if m.name in data.markers), ms.source)
-    ik = make_ik(model, ms, locked=_locks(lock, model.description))
+    if both_legs:
+        import yaml
+
+        limb_yaml = Path(summary.get("scaled_model", model_path))
+        spec = yaml.safe_load(limb_yaml.read_text())
+        from drake_limb.io.osim import read_osim
+
+        desc = read_osim(limb_yaml.parent / spec["osim"], body_map=_both_legs(spec["bodies"]), muscles=[])
+        ik = make_osim_ik(desc, ms, locked=_locks(lock, desc), coupled_reference=model.coupled_reference)
+    else:
+        ik = make_ik(model, ms, locked=_locks(lock, model.description))
     result = ik.solve(data)
+    n_frames = len(result.time)
+    never = [k for k, v in result.missing.items() if v == n_frames]
+    partial = {k: v for k, v in result.missing.items() if 0 < v < n_frames}
     out.mkdir(parents=True, exist_ok=True)
     result.write_mot(out / "ik.mot", name=Path(trial).stem + "_ik")
     write_csv(out / "ik_residuals.csv", result.time, {"marker_rms_m": result.residual_rms,
                                                        "marker_max_m": result.residual_max,
                                                        "markers_used": result.markers_used.astype(float)})
-    summary.update(result.summary(), markers_not_in_trial=absent)
+    summary.update(result.summary(), markers_not_in_trial=absent, markers_never_seen=never, both_legs=both_legs)
     (out / "ik_summary.json").write_text(json.dumps(summary, indent=2))
     if not quiet:
         print(f"{Path(trial).name}: {len(result.time)} frames in {result.wall_time:.2f} s "
@@ -100,11 +119,16 @@ def run_ik(trial, model_path, out, *, markers=None, static=None, mass=None, lock
               f"{1000 * summary['marker_rms_mean_m']:.1f} mm, max {1000 * summary['marker_error_max_m']:.1f} mm")
         if absent:
             print(f"markers of the set not in the trial (not used): {', '.join(absent)}")
+        if never:
+            print(f"markers never seen in the trial (gaps in all {n_frames} frames; not used): {', '.join(never)}")
+        if partial:
+            print("gaps (frames missing, left out of those frames' fits): "
+                  + ", ".join(f"{k} {v}/{n_frames}" for k, v in partial.items()))
         print(f"coordinates written to {out / 'ik.mot'}")
     return summary
 
 
 def ik_command(args) -> int:
     run_ik(args.trial, args.model, args.out, markers=args.markers, static=args.static, mass=args.mass,
-           lock=args.lock)
+           lock=args.lock, both_legs=args.both_legs)
     return 0

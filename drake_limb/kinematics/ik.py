@@ -244,3 +244,24 @@ def make_ik(model, marker_set: MarkerSet, *, locked: dict | None = None) -> Mark
     lp = AddLimbPlant(None, model.description, time_step=0.0, prescribed=None,
                       coupled_reference=model.coupled_reference)
     return MarkerIK(lp, marker_set.on({b.name for b in model.description.bodies}), locked=locked)
+
+
+def both_legs(body_map: dict) -> dict:
+    """A limb's OpenSim → ours body map plus the other leg under its OpenSim names (``femur_r`` → also ``femur_l``;
+    ``femur_l`` → also ``femur_r``), for IK on the pelvis and both legs."""
+    out = dict(body_map)
+    for osim_name in body_map:
+        for a, b in (("_r", "_l"), ("_l", "_r")):
+            if osim_name.endswith(a):
+                out.setdefault(osim_name[:-2] + b, osim_name[:-2] + b)
+    return out
+
+
+def make_osim_ik(description, marker_set: MarkerSet, *, locked: dict | None = None,
+                 coupled_reference: float = np.deg2rad(-20.0)) -> MarkerIK:
+    """A MarkerIK on a kinematic description (``read_osim(osim, body_map=both_legs(limb bodies), muscles=[])``):
+    the other leg's markers then inform the pelvis pose through its hip, as in OpenSim's whole-model IK."""
+    from drake_limb.plant.limb_plant import AddLimbPlant
+
+    lp = AddLimbPlant(None, description, time_step=0.0, prescribed=None, coupled_reference=coupled_reference)
+    return MarkerIK(lp, marker_set.on({b.name for b in description.bodies}), locked=locked)

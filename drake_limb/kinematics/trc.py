@@ -3,7 +3,9 @@
 Layout: line 1 ``PathFileType 4 (X/Y/Z) name``; line 2 header keys (DataRate, CameraRate, NumFrames, NumMarkers,
 Units, ...); line 3 their values; line 4 ``Frame# Time`` and the marker names (each followed by two empty cells);
 line 5 the ``X1 Y1 Z1 ...`` labels; then (after optional blank lines) one row per frame. A gap (marker not seen)
-is an empty field; it becomes NaN and is counted per marker. Positions are returned in meters whatever the file's
+is an empty field, or (``zeros_as_gaps``, the default) a marker at exactly (0, 0, 0): Motion Analysis exports of
+the Grand Challenge trials write gaps that way (e.g. DM_smooth1_new.trc, R_Knee_Lateral); a real marker at the
+lab origin to the file's precision does not happen. Gaps become NaN and are counted per marker (``gaps``). Positions are returned in meters whatever the file's
 ``Units`` (mm, cm, m).
 """
 
@@ -100,11 +102,12 @@ def _cells(line: str) -> list[str]:
     return [c.strip() for c in line.rstrip("\r\n").split("\t")]
 
 
-def read_trc(path: str | os.PathLike, markers=None) -> MarkerData:
+def read_trc(path: str | os.PathLike, markers=None, *, zeros_as_gaps: bool = True) -> MarkerData:
     """Read ``path`` into MarkerData (meters).
 
     Args:
         markers: optional marker names to keep (in this order); unknown names raise InputError.
+        zeros_as_gaps: a marker whose three values are exactly 0 in a frame is missing there (module docstring).
 
     Raises:
         InputError naming the file and the line: missing file, short header, unknown ``Units``, no or
@@ -180,6 +183,8 @@ def read_trc(path: str | os.PathLike, markers=None) -> MarkerData:
     pos = np.array(rows, dtype=float).reshape(len(rows), len(names), 3) * scale
     # A marker counts as missing in a frame if any of its three coordinates is empty.
     pos[np.isnan(pos).any(axis=2)] = np.nan
+    if zeros_as_gaps:
+        pos[(pos == 0.0).all(axis=2)] = np.nan
     data = MarkerData(src, rate, units, tuple(names), np.array(frames), time, pos)
     return data if markers is None else data.select(markers)
 

@@ -105,7 +105,8 @@ def test_ik_matches_opensim_on_20_frames(ik_slice):
         rmse = np.sqrt(np.mean((np.rad2deg(res.column(coord)) - np.interp(res.time, ref.time, ref.column(coord)))
                                ** 2))
         assert rmse < tol, (coord, rmse)
-    # OpenSim's own pose gives 12.5 mm RMS on these markers (its file predates this marker placement); ours <11 mm.
+    # The shipped file's pose gives 12.5 mm RMS on these markers: it was not solved with these 15 markers and
+    # uniform weights (OpenSim 4.6's own IK with them gives our solution to 0.01 deg; benchmarks/bench_ik.py).
     assert res.residual_rms.mean() < 0.011 and res.residual_rms.max() < 0.013
     assert (res.markers_used == 15).all()
 
