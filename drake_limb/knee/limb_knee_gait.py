@@ -163,6 +163,18 @@ def knee_moment_arms(knee, limb, R: np.ndarray, q: np.ndarray) -> np.ndarray:
     return effective_moment_arms(R, float(q[fq]), fv, pf_v, knee.patella_track)
 
 
+def on_patella_track(knee, limb, q: np.ndarray) -> np.ndarray:
+    """Positions q with the patella coordinates on the controller's track φ(θ) at q's knee angle (q unchanged
+    without a contact knee or track): the configuration the controller's moment arms assume (used for the
+    time-varying recruitment baseline along the reference, whose free knee coordinates are not tracked)."""
+    if knee is None or knee.patella_track is None:
+        return q
+    track = knee.patella_track
+    q = np.array(q, dtype=float, copy=True)
+    q[[limb.q_index(c) for c in track.coordinates]] = track(float(q[limb.q_index(knee.flexion_coordinate)]))
+    return q
+
+
 def AddKneeMomentArms(builder, knee, limb, moment_arms_port, state_port):
     """``moment_arms_port`` through a ``PatellaMomentArms`` system (the port itself without a contact knee)."""
     if knee is None or knee.patella_track is None:

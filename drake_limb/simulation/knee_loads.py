@@ -18,13 +18,17 @@ def tibiofemoral_loads(limb, log, *, tibia_body: str = "tibia", long_axis=(0.0, 
     """Time series [N]: medial, lateral (compressive), total (|F_m + F_l|), patellofemoral (|F|); tibia frame."""
     plant = limb.plant
     ctx = plant.CreateDefaultContext()
-    nq = plant.num_positions()
     tibia = plant.GetBodyByName(tibia_body)
     axis = np.asarray(long_axis, dtype=float)
     med, lat = np.nan_to_num(log.knee["medial_force"]), np.nan_to_num(log.knee["lateral_force"])
     out = {k: np.zeros(len(log.time)) for k in ("medial", "lateral", "total")}
-    for k, x in enumerate(log.plant_state):
-        plant.SetPositions(ctx, x[:nq])
+    # Positions by coordinate name: the run's plant may hold more bodies than ``limb`` (a shoe's, a belt: Drake
+    # orders positions by tree level, so the extra coordinates interleave with the limb's; x[:nq] would be wrong).
+    q = np.tile(plant.GetPositions(ctx), (len(log.time), 1))
+    for i, c in enumerate(log.coordinates):
+        q[:, limb.q_index(c)] = log.q[:, i]
+    for k in range(len(log.time)):
+        plant.SetPositions(ctx, q[k])
         y_W = tibia.EvalPoseInWorld(ctx).rotation().matrix() @ axis
         out["medial"][k], out["lateral"][k] = -med[k] @ y_W, -lat[k] @ y_W
         out["total"][k] = np.linalg.norm(med[k] + lat[k])
@@ -79,3 +83,50 @@ def compare_with_measured(time, predicted: dict, measured: dict, body_weight: fl
         out[name] = {"rmse_N": rmse(p, m), "rmse_BW": rmse(p, m) / body_weight, "pearson_rho2": pearson(p, m) ** 2,
                      "r_squared": r_squared(p, m), "peak_N": float(p.max()), "measured_peak_N": float(m.max())}
     return out
+
+
+def distal_translation_basis(plant, context, body, translation_v: list[int]) -> np.ndarray:
+    """A (3, 3): world velocity of ``body``'s origin per unit speed of each knee translation coordinate.
+
+    A prismatic coordinate moves its whole outboard subtree (the tibia and everything distal) by a pure
+    translation a_k, so any force system F acting on that subtree has generalized force Q_k = a_k · ΣF, and
+    ΣF = A⁻ᵀ Q (``subtree_force``)."""
+    from pydrake.multibody.tree import JacobianWrtVariable
+
+    W = plant.world_frame()
+    J = plant.CalcJacobianTranslationalVelocity(context, JacobianWrtVariable.kV, body.body_frame(), np.zeros(3), W, W)
+    return J[:, translation_v]
+
+
+def subtree_force(A: np.ndarray, Q_translation: np.ndarray) -> np.ndarray:
+    """Net force ΣF [N, world] on the subtree distal to the knee translations from its generalized forces Q on
+    those coordinates (rows: coordinates; extra trailing dimensions are sources): ΣF = A⁻ᵀ Q."""
+    return np.linalg.solve(A.T, Q_translation)
+
+
+def tibial_axis_decomposition(plant, q, v, vdot, sources: dict, *, tibia_body: str = "tibia",
+                              translations=("knee_tx_l", "knee_ty_l", "knee_tz_l"), long_axis=(0.0, 1.0, 0.0),
+                              joint_damping: dict | None = None) -> dict:
+    """Per-source share of the compressive tibiofemoral force along the tibial axis at one sample [N].
+
+    Newton for the subtree distal to the knee translations (tibia, foot): F_contact + Σ_s F_s = ṗ, so the
+    compressive component −F_contact · y_T = Σ_s F_s · y_T − ṗ · y_T: every source's force on the tibia-side
+    subtree along the tibia's long axis y_T (positive = pulls the tibia into the femur = compresses). ``sources``:
+    name → generalized force (nv,) [N, N m]; gravity, the subtree's inertia (``inertia`` = −ṗ · y_T, from
+    M v̇ + C(q, v) v) and the knee translations' joint damping are added here."""
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositions(ctx, q)
+    plant.SetVelocities(ctx, v)
+    tv = [plant.GetJointByName(c).velocity_start() for c in translations]
+    A = distal_translation_basis(plant, ctx, plant.GetBodyByName(tibia_body), tv)
+    y = plant.GetBodyByName(tibia_body).EvalPoseInWorld(ctx).rotation().matrix() @ np.asarray(long_axis, float)
+    Q = dict(sources)
+    Q["gravity"] = plant.CalcGravityGeneralizedForces(ctx)
+    damping = np.zeros(plant.num_velocities())
+    for c, b in (joint_damping or {}).items():
+        if c in translations:
+            damping[plant.GetJointByName(c).velocity_start()] = -b * v[plant.GetJointByName(c).velocity_start()]
+    Q["joint_damping"] = damping
+    M_vdot_C = plant.CalcMassMatrix(ctx) @ vdot + plant.CalcBiasTerm(ctx)
+    Q["inertia"] = -M_vdot_C
+    return {name: float(subtree_force(A, np.asarray(g)[tv]) @ y) for name, g in Q.items()}

@@ -19,7 +19,7 @@ muscles: [glmax1_l, glmax2_l, glmax3_l, iliacus_l, psoas_l, recfem_l, semimem_l,
 tracked:
   hip_flexion_l:
     positive: [iliacus_l, psoas_l, recfem_l]
-    negative: [glmax1_l, glmax2_l, glmax3_l, semimem_l, semiten_l, bflh_l]
+    negative: [glmax1_l, glmax2_l, glmax3_l]   # hamstrings only in the knee-flexor group (issue #3, README)
   knee_angle_l:
     positive: [semimem_l, semiten_l, bflh_l, bfsh_l, gasmed_l, gaslat_l]      # knee flexors
     negative: [recfem_l, vasmed_l, vasint_l, vaslat_l]                       # knee extensors

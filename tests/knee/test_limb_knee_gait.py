@@ -118,3 +118,54 @@ def test_settled_secondary_at_the_first_frame(limb):
     track = dict(zip(ck.patella_track.coordinates, ck.patella_track(np.radians(15.0))))
     assert abs(s["pf_ty_l"] - track["pf_ty_l"]) < 0.006 and abs(s["pf_tx_l"] - track["pf_tx_l"]) < 0.006
     assert abs(s["knee_ty_l"] - ck.registration_pose["knee_ty_l"]) < 0.005
+
+
+def test_on_patella_track_sets_only_the_patella(limb, plant_paths):
+    from drake_limb.knee.limb_knee_gait import on_patella_track
+
+    model, ck = limb
+    lp, _ = plant_paths
+    q = lp.plant.GetDefaultPositions().copy()
+    q[lp.q_index("knee_angle_l")] = np.radians(55.0)
+    out = on_patella_track(ck, lp, q)
+    pf = [lp.q_index(c) for c in ck.patella_track.coordinates]
+    np.testing.assert_allclose(out[pf], ck.patella_track(np.radians(55.0)))
+    rest = np.setdiff1d(np.arange(len(q)), pf)
+    np.testing.assert_array_equal(out[rest], q[rest])
+    assert not np.allclose(out[pf], q[pf])  # the track at 55 deg is not the registration (0 deg) pose
+    assert on_patella_track(None, lp, q) is q
+
+
+def test_tibial_axis_decomposition_of_known_forces(limb):
+    """Gravity's share is the tibia-side subtree's weight along the tibial axis; a known force on the foot gives
+    F · y_T; the patella's weight and a muscle ending on the patella give nothing (not on the tibia side)."""
+    from pydrake.multibody.tree import JacobianWrtVariable
+
+    from drake_limb.simulation.knee_loads import tibial_axis_decomposition
+
+    model, ck = limb
+    lp = AddLimbPlant(None, ck.description, time_step=0.0, prescribed=model.prescribed)
+    plant = lp.plant
+    ctx = plant.CreateDefaultContext()
+    q = plant.GetDefaultPositions().copy()
+    q[lp.q_index("knee_angle_l")] = np.radians(40.0)
+    q[lp.q_index("hip_flexion_l")] = np.radians(25.0)
+    plant.SetPositions(ctx, q)
+    nv = plant.num_velocities()
+    W = plant.world_frame()
+    calcn = plant.GetBodyByName("calcn")
+    F = np.array([30.0, 500.0, -20.0])
+    J = plant.CalcJacobianTranslationalVelocity(ctx, JacobianWrtVariable.kV, calcn.body_frame(), [0.05, -0.02, 0.0],
+                                                W, W)
+    patella = plant.GetBodyByName("patella")
+    Jp = plant.CalcJacobianTranslationalVelocity(ctx, JacobianWrtVariable.kV, patella.body_frame(), np.zeros(3), W, W)
+    out = tibial_axis_decomposition(plant, q, np.zeros(nv), np.zeros(nv),
+                                    {"foot": J.T @ F, "on_patella": Jp.T @ np.array([0.0, 800.0, 0.0])})
+    y = plant.GetBodyByName("tibia").EvalPoseInWorld(ctx).rotation().matrix()[:, 1]
+    assert out["foot"] == pytest.approx(F @ y, rel=1e-9)
+    assert out["on_patella"] == pytest.approx(0.0, abs=1e-9)
+    m = sum(plant.GetBodyByName(b).default_mass() for b in ("tibia", "talus", "calcn", "toes"))
+    g = plant.gravity_field().gravity_vector()
+    # (rel 1e-4: the knee chain's intermediate frames carry a tiny mass, ~1e-5 of the shank and foot)
+    assert out["gravity"] == pytest.approx(m * g @ y, rel=1e-4)
+    assert out["inertia"] == pytest.approx(0.0, abs=1e-6)  # at rest, v̇ = 0
