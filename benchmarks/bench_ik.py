@@ -13,10 +13,22 @@ Reported: per-coordinate RMSE against the shipped ``subject01_walk1_ik.mot`` ove
 (121 frames), the largest |difference| from OpenSim's own IK of the same setup, marker residual RMS (mean over
 frames) and max (over frames and markers) [mm] for both solvers, and frames per second. Also the residuals of the
 shipped file's own pose in the model. DM (``DM_smooth1_new.trc``, ``DM_bouncy5_new.trc``) on the hinge-knee DM
-limb: marker RMS / max and frames/s. Run: ``python benchmarks/bench_ik.py`` (prints JSON).
+limb: marker RMS / max and frames/s.
+
+Scaling (``scaling`` entry): a genuinely generic model with its own generic marker set — Rajagopal 2016
+(``rajagopal2016_walk_emg/models/Rajagopal2016.osim``), its landmarks renamed to subject01's
+(``models/markers/rajagopal2016_generic_subject01.yaml``) — scaled to subject01 from ``subject01_static.trc``
+(72.6 kg; pairs ``scaling.RAJAGOPAL_SUBJECT01_PAIRS``), markers then placed from the static trial, by drake_limb
+(``scale_from_static`` + ``place_markers``) and by OpenSim 4.6's ScaleTool (measurements on the same pairs and bodies,
+MarkerPlacer with the same weights, subtalar/mtp held at 0) on the SAME input files. Reported: segment factors,
+static-pose marker RMS / max before placement, placed marker locations (max difference), then IK of the walk (15
+pelvis + right-leg markers, weights 1, subtalar/mtp at 0) by each tool on its own scaled model: per-coordinate RMSE
+ours vs OpenSim, marker RMS / max, and our IK on OpenSim's scaled model. Run: ``python benchmarks/bench_ik.py``
+(prints JSON; ``--scaling`` runs only the scaling comparison).
 """
 
 import contextlib
+import dataclasses
 import json
 import os
 import sys
@@ -79,7 +91,7 @@ def _quiet_stdout():
             os.close(saved)
 
 
-def opensim_ik(markers: MarkerSet, locked: dict, out_dir: Path):
+def opensim_ik(markers: MarkerSet, locked: dict, out_dir: Path, coords=COMPARED):
     """OpenSim 4.6 IK of the walk on subject01_simbody.osim: only ``markers`` (with their weights), ``locked``
     coordinates as IKCoordinateTasks of weight 1e6 at the value. Returns (time, {coord: deg}, rms, max, wall)."""
     import opensim as osim
@@ -119,7 +131,7 @@ def opensim_ik(markers: MarkerSet, locked: dict, out_dir: Path):
         wall = time.perf_counter() - t0
     mot = read_storage(out_dir / "ik.mot")
     err = read_storage(out_dir / "_ik_marker_errors.sto")
-    return mot.time, {c: mot.column(c) for c in COMPARED}, err.column("marker_error_RMS"), \
+    return mot.time, {c: mot.column(c) for c in coords}, err.column("marker_error_RMS"), \
         err.column("marker_error_max"), wall
 
 
@@ -151,7 +163,180 @@ def reference_pose_residuals(trial, ref):
                                   for j, n in enumerate(ik.names)}}
 
 
+STATIC = DATA / "experimental/subject01_static.trc"
+SUBJECT_MASS = 72.6
+SCALE_BODIES = {"pelvis": ["pelvis", "torso"], "femur": ["femur_r", "femur_l", "patella_r", "patella_l"],
+                "tibia": ["tibia_r", "tibia_l"], "foot": ["talus_r", "calcn_r", "toes_r", "talus_l", "calcn_l", "toes_l"]}
+FOOT_LOCK = {"subtalar_angle_r": 0.0, "mtp_angle_r": 0.0}
+SCALE_COMPARED = ("pelvis_tilt", "pelvis_list", "pelvis_rotation", "hip_flexion_r", "hip_adduction_r",
+                  "hip_rotation_r", "knee_angle_r", "ankle_angle_r")
+
+
+def opensim_scale(generic: Path, markers: MarkerSet, pairs: dict, out: Path):
+    """OpenSim 4.6 ScaleTool on ``generic``: measurement scaling with ``pairs`` on SCALE_BODIES (uniform), mass
+    distribution preserved, MarkerPlacer on the whole static trial with ``markers``' weights and FOOT_LOCK as
+    coordinate tasks (weight 1e6). Returns (factors, static RMS, static max [m], placed .osim, wall [s])."""
+    import re
+
+    import opensim as osim
+
+    log = out / "opensim_scale.log"
+    osim.Logger.setLevelString("info")
+    osim.Logger.removeFileSink()
+    osim.Logger.addFileSink(str(log))
+    tool = osim.ScaleTool()
+    tool.setName("subject01")
+    tool.setSubjectMass(SUBJECT_MASS)
+    tool.getGenericModelMaker().setModelFileName(str(generic))
+    sc = tool.getModelScaler()
+    sc.setApply(True)
+    order = osim.ArrayStr()
+    order.append("measurements")
+    sc.setScalingOrder(order)
+    for seg, ps in pairs.items():
+        m = osim.Measurement()
+        m.setName(seg)
+        m.setApply(True)
+        for a, b in ps:
+            m.getMarkerPairSet().cloneAndAppend(osim.MarkerPair(a, b))
+        for body in SCALE_BODIES[seg]:
+            bs = osim.BodyScale()
+            bs.setName(body)
+            axes = osim.ArrayStr()
+            for x in "XYZ":
+                axes.append(x)
+            bs.setAxisNames(axes)
+            m.getBodyScaleSet().cloneAndAppend(bs)
+        sc.addMeasurement(m)
+    window = osim.ArrayDouble()
+    window.append(0.0)
+    window.append(10.0)
+    sc.setMarkerFileName(str(STATIC))
+    sc.setTimeRange(window)
+    sc.setPreserveMassDist(True)
+    sc.setOutputModelFileName(str(out / "opensim_scaled.osim"))
+    mp = tool.getMarkerPlacer()
+    mp.setApply(True)
+    mp.setStaticPoseFileName(str(STATIC))
+    mp.setTimeRange(window)
+    tasks = mp.getIKTaskSet()
+    for mk in markers.markers:
+        t = osim.IKMarkerTask()
+        t.setName(mk.name)
+        t.setApply(mk.weight > 0)
+        t.setWeight(mk.weight)
+        tasks.cloneAndAppend(t)
+    for name, value in FOOT_LOCK.items():
+        t = osim.IKCoordinateTask()
+        t.setName(name)
+        t.setApply(True)
+        t.setWeight(1e6)
+        t.setValueType(osim.IKCoordinateTask.ManualValue)
+        t.setValue(value)
+        tasks.cloneAndAppend(t)
+    mp.setMaxMarkerMovement(-1.0)
+    mp.setOutputModelFileName(str(out / "opensim_placed.osim"))
+    mp.setOutputMotionFileName(str(out / "opensim_static_pose.mot"))
+    with _quiet_stdout():
+        t0 = time.perf_counter()
+        if not tool.run():
+            raise RuntimeError(f"OpenSim ScaleTool failed; see {log}")
+        wall = time.perf_counter() - t0
+    osim.Logger.removeFileSink()
+    text = log.read_text()
+    factors = [float(x) for x in re.findall(r"overall scale factor = ([0-9.eE+-]+)", text)]
+    rms, mx = re.findall(r"marker error: RMS = ([0-9.eE+-]+), max = ([0-9.eE+-]+)", text)[-1]
+    return dict(zip(pairs, factors)), float(rms), float(mx), out / "opensim_placed.osim", wall
+
+
+def opensim_ik_on(model_path: Path, markers: MarkerSet, locked: dict, out_dir: Path, coords=SCALE_COMPARED):
+    """OpenSim 4.6 IK of the walk on ``model_path`` (its markers), tasks as in ``opensim_ik``."""
+    global OSIM
+    saved, OSIM = OSIM, model_path
+    try:
+        return opensim_ik(markers, locked, out_dir, coords)
+    finally:
+        OSIM = saved
+
+
+def scaling_comparison(have_opensim: bool) -> dict:
+    from drake_limb.kinematics.markers import RAJAGOPAL_GENERIC, read_osim_markers
+    from drake_limb.kinematics.scaling import (RAJAGOPAL_SUBJECT01_PAIRS, place_markers, scale_from_static,
+                                               write_osim_markers)
+
+    generic_set = load_marker_set(MARKER_DIR / "rajagopal2016_generic_subject01.yaml")
+    static, walk = read_trc(STATIC), read_trc(WALK)
+    out = {"generic_model": str(RAJAGOPAL_GENERIC), "static": str(STATIC), "subject_mass_kg": SUBJECT_MASS}
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        generic = tmp / "generic.osim"      # Rajagopal2016.osim with the generic subject01-named marker set
+        write_osim_markers(RAJAGOPAL_GENERIC, generic_set, generic)
+        t0 = time.perf_counter()
+        res = scale_from_static(generic, generic_set, static, SUBJECT_MASS, tmp / "ours", name="scaled",
+                                pairs=RAJAGOPAL_SUBJECT01_PAIRS)
+        scaled = read_osim_markers(res.osim, RIGHT_LIMB)
+        scaled = MarkerSet(tuple(dataclasses.replace(m, weight=generic_set[m.name].weight) for m in scaled.markers),
+                           scaled.source)
+        pl = place_markers(res.osim, scaled, static, locked=FOOT_LOCK)
+        ours_placed = tmp / "ours_placed.osim"
+        write_osim_markers(res.osim, pl.markers, ours_placed)
+        wall = time.perf_counter() - t0
+        out["ours"] = {"factors": {k: round(v, 6) for k, v in res.factors.items()},
+                       "static_rms_before_placement_mm": round(1000 * pl.rms_before, 2),
+                       "static_max_before_placement_mm": round(1000 * pl.max_before, 2),
+                       "static_pose_deg": {c: round(float(np.rad2deg(v)), 2) for c, v in zip(pl.coordinates, pl.q)
+                                           if c in SCALE_COMPARED},
+                       "scale_and_place_wall_s": round(wall, 2)}
+        in_walk = MarkerSet(tuple(dataclasses.replace(m, weight=1.0) for m in pl.markers.markers
+                                  if m.name in walk.markers), "placed")
+        desc = read_osim(ours_placed, body_map=RIGHT_LIMB, muscles=[])
+        ours_ik = make_osim_ik(desc, in_walk, locked=FOOT_LOCK).solve(walk)
+        s = ours_ik.summary()
+        out["ours"]["walk_ik"] = {"markers": len(in_walk.names),
+                                  "marker_rms_mean_mm": round(1000 * s["marker_rms_mean_m"], 2),
+                                  "marker_error_max_mm": round(1000 * s["marker_error_max_m"], 2),
+                                  "frames_per_second": round(s["frames_per_second"], 1)}
+        if have_opensim:
+            f_os, rms_os, max_os, os_placed, wall_os = opensim_scale(generic, generic_set, RAJAGOPAL_SUBJECT01_PAIRS,
+                                                                     tmp)
+            os_markers = read_osim_markers(os_placed, RIGHT_LIMB)
+            diff = {m.name: 1000 * float(np.linalg.norm(np.subtract(m.location, os_markers[m.name].location)))
+                    for m in pl.markers.markers}
+            t_os, deg_os, rms_w, max_w, wall_ik = opensim_ik_on(os_placed, in_walk, FOOT_LOCK, tmp)
+            deg_ours = {c: np.interp(t_os, ours_ik.time, ours_ik.degrees()[:, ours_ik.coordinates.index(c)])
+                        for c in SCALE_COMPARED}
+            # Our IK on OpenSim's scaled + placed model: what is left is the two models' difference.
+            d_os = read_osim(os_placed, body_map=RIGHT_LIMB, muscles=[])
+            os_markers_walk = MarkerSet(tuple(dataclasses.replace(m, weight=1.0) for m in os_markers.markers
+                                              if m.name in in_walk.names), "opensim placed")
+            ours_on_os = make_osim_ik(d_os, os_markers_walk, locked=FOOT_LOCK).solve(walk)
+            deg_oo = {c: np.interp(t_os, ours_on_os.time, ours_on_os.degrees()[:, ours_on_os.coordinates.index(c)])
+                      for c in SCALE_COMPARED}
+            out["opensim"] = {"factors": {k: round(v, 6) for k, v in f_os.items()},
+                              "static_rms_before_placement_mm": round(1000 * rms_os, 2),
+                              "static_max_before_placement_mm": round(1000 * max_os, 2),
+                              "scale_and_place_wall_s": round(wall_os, 2),
+                              "walk_ik": {"marker_rms_mean_mm": round(1000 * float(np.mean(rms_w)), 2),
+                                          "marker_error_max_mm": round(1000 * float(np.max(max_w)), 2),
+                                          "frames_per_second": round(len(t_os) / wall_ik, 1)}}
+            out["placed_marker_location_diff_mm"] = {"max": round(max(diff.values()), 2),
+                                                     "worst": max(diff, key=diff.get)}
+            out["walk_ik_rmse_ours_vs_opensim_deg"] = {
+                c: round(float(np.sqrt(np.mean((deg_ours[c] - deg_os[c]) ** 2))), 3) for c in SCALE_COMPARED}
+            out["walk_ik_rmse_our_ik_on_opensim_model_vs_opensim_deg"] = {
+                c: round(float(np.sqrt(np.mean((deg_oo[c] - deg_os[c]) ** 2))), 3) for c in SCALE_COMPARED}
+    return out
+
+
 def main():
+    have_opensim = True
+    try:
+        import opensim  # noqa: F401
+    except ImportError:
+        have_opensim = False
+    if "--scaling" in sys.argv:
+        print(json.dumps({"scaling": scaling_comparison(have_opensim)}, indent=2))
+        return
     trial = read_trc(WALK)
     ref = read_storage(REF)
     out = {"reference_pose_in_model": reference_pose_residuals(trial, ref)}

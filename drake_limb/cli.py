@@ -121,9 +121,10 @@ def main(argv: list[str] | None = None) -> int:
     p_srun.add_argument("--out", required=True, help="study folder: cases/<case>/, table.csv, report.md")
     p_srun.add_argument("--scheduler", default=None, help="Dask scheduler address (default: local processes)")
     p_srun.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPUs)")
-    from drake_limb.kinematics.cli import add_ik_parser
+    from drake_limb.kinematics.cli import add_grf_parser, add_ik_parser
 
     add_ik_parser(sub)
+    add_grf_parser(sub)
     args = parser.parse_args(argv)
     try:
         if args.command == "run":
@@ -140,6 +141,10 @@ def main(argv: list[str] | None = None) -> int:
             from drake_limb.kinematics.cli import ik_command
 
             return ik_command(args)
+        elif args.command == "grf":
+            from drake_limb.kinematics.cli import grf_command
+
+            return grf_command(args)
         elif args.command == "draw":
             from drake_limb.visualization.replay import write_diagram_drawing
 

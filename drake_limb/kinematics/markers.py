@@ -35,6 +35,7 @@ class Marker:
     body: str
     location: tuple[float, float, float]
     weight: float = 1.0
+    fixed: bool = False      # OpenSim's <fixed>: marker placement leaves it where it is
 
     def __post_init__(self):
         loc = tuple(float(x) for x in self.location)
@@ -114,14 +115,16 @@ def read_osim_markers(path, body_map: dict[str, str] | None = None, *, weights: 
         if len(loc) != 3:
             raise InputError(f"marker {name!r}: <location> needs three numbers", src)
         out.append(Marker(name, body if body_map is None else body_map[body], loc,
-                          float((weights or {}).get(name, 1.0))))
+                          float((weights or {}).get(name, 1.0)),
+                          (el.findtext("fixed") or "false").strip().lower() == "true"))
     return MarkerSet(tuple(out), src)
 
 
 def write_marker_set(path, marker_set: MarkerSet, *, comment: str = "") -> None:
     """Write a marker set as YAML (locations to 1e-8 m)."""
     body = {"source": marker_set.source,
-            "markers": {m.name: {"body": m.body, "location": [round(x, 8) for x in m.location], "weight": m.weight}
+            "markers": {m.name: {"body": m.body, "location": [round(x, 8) for x in m.location], "weight": m.weight,
+                                 **({"fixed": True} if m.fixed else {})}
                         for m in marker_set.markers}}
     text = yaml.safe_dump(body, sort_keys=False, default_flow_style=None, width=120)
     head = "".join(f"# {line}\n" for line in comment.splitlines())
@@ -145,7 +148,8 @@ def load_marker_set(path) -> MarkerSet:
         if not isinstance(m, dict) or "body" not in m or "location" not in m:
             raise InputError(f"marker {name!r} needs 'body' and 'location'", src)
         try:
-            out.append(Marker(str(name), str(m["body"]), m["location"], float(m.get("weight", 1.0))))
+            out.append(Marker(str(name), str(m["body"]), m["location"], float(m.get("weight", 1.0)),
+                              bool(m.get("fixed", False))))
         except (InputError, TypeError, ValueError) as e:
             raise InputError(str(e), src) from None
     return MarkerSet(tuple(out), src)
@@ -268,3 +272,42 @@ def generate_dm_marker_set(out=MARKER_DIR / "dm_right.yaml", source=DM_MARKERS_X
                      + "\nLicence: Apache-2.0 (jam-resources); Grand Challenge data (c) 2012 Stanford University, "
                      "MIT-style notice:\nsee models/knee_dm_implant/GrandChallenge_Copyright_Stanford_University.pdf")
     return out_set
+
+
+RAJAGOPAL_GENERIC = ROOT.parent / "shared/data/rajagopal2016_walk_emg/models/Rajagopal2016.osim"
+# subject01 (Motion Analysis, OpenSim example) marker -> the same landmark in Rajagopal 2016's generic marker set.
+RAJAGOPAL_LANDMARKS = {"R.ASIS": "RASI", "L.ASIS": "LASI", "R.Knee.Lat": "RLFC", "R.Knee.Med": "RMFC",
+                       "R.Ankle.Lat": "RLMAL", "R.Ankle.Med": "RMMAL", "R.Heel": "RCAL", "R.Toe.Med": "RTOE"}
+# Technical (cluster) markers of subject01 with no landmark in the generic set: a start location (a generic thigh /
+# shank cluster marker, or the calcaneus origin) only; weight 0 in the static pose, then placed from the static.
+RAJAGOPAL_CLUSTER_START = {"R.Thigh.Upper": "RTH1", "R.Thigh.Front": "RTH2", "R.Thigh.Rear": "RTH3",
+                           "R.Shank.Upper": "RTB1", "R.Shank.Front": "RTB2", "R.Shank.Rear": "RTB3",
+                           "R.Midfoot.Sup": None, "R.Midfoot.Lat": None, "R.Toe.Lat": None, "R.Toe.Tip": None}
+# Not mapped: RTOE (x = 0.205 m in calcn) is the first metatarsal head like subject01's R.Toe.Med (0.204 m in
+# gait2392's calcn), not its R.Toe.Tip (0.264 m); RMT5 (0.145 m) is not subject01's R.Toe.Lat (0.203 m).
+
+
+def generate_rajagopal_subject01_marker_set(out=MARKER_DIR / "rajagopal2016_generic_subject01.yaml",
+                                            generic_osim=RAJAGOPAL_GENERIC) -> MarkerSet:
+    """A generic (unplaced) marker set for scaling Rajagopal 2016 to subject01: the landmarks of the generic model's
+    own <MarkerSet> under subject01's names (``RAJAGOPAL_LANDMARKS``), V.Sacral at the midpoint of the generic
+    RPSI/LPSI, and subject01's cluster markers at start locations with weight 0 (``RAJAGOPAL_CLUSTER_START``).
+    Nothing comes from a subject model: scaling + marker placement (``scaling.place_markers``) then put them on
+    subject01 from the static trial alone."""
+    g = read_osim_markers(generic_osim, RIGHT_LIMB)
+    markers = [Marker(ours, g[theirs].body, g[theirs].location, 1.0) for ours, theirs in RAJAGOPAL_LANDMARKS.items()]
+    sacral = 0.5 * (np.asarray(g["RPSI"].location) + np.asarray(g["LPSI"].location))
+    markers.insert(2, Marker("V.Sacral", "pelvis", tuple(sacral), 1.0))
+    for ours, theirs in RAJAGOPAL_CLUSTER_START.items():
+        if theirs is None:
+            markers.append(Marker(ours, "calcn", (0.0, 0.0, 0.0), 0.0))
+        else:
+            markers.append(Marker(ours, g[theirs].body, g[theirs].location, 0.0))
+    ms = MarkerSet(tuple(markers), f"{Path(generic_osim).name} <MarkerSet> (generic, unplaced), renamed to subject01")
+    write_marker_set(out, ms, comment="Generated by drake_limb.kinematics.markers."
+                     "generate_rajagopal_subject01_marker_set; do not edit by hand.\nRajagopal 2016 generic landmarks "
+                     "under subject01's names (R.ASIS <- RASI, R.Knee.Lat <- RLFC, R.Ankle.Lat <- RLMAL, R.Heel <- RCAL,"
+                     " R.Toe.Med <- RTOE, ...),\nV.Sacral = midpoint of RPSI/LPSI; cluster markers "
+                     "at start locations with weight 0 (placed from the static trial).\nSource: "
+                     "/work/shared/data/rajagopal2016_walk_emg/models/Rajagopal2016.osim (opensim-models 20a888b9).")
+    return ms

@@ -35,6 +35,9 @@ DEFAULT_PAIRS = {
     "tibia": [("R.Knee.Lat", "R.Ankle.Lat"), ("R.Knee.Med", "R.Ankle.Med")],
     "foot": [("R.Heel", "R.Toe.Tip")],
 }
+# The same segments measured with the landmarks of the generic Rajagopal 2016 marker set under subject01's names
+# (models/markers/rajagopal2016_generic_subject01.yaml): the foot from the heel to the first metatarsal head.
+RAJAGOPAL_SUBJECT01_PAIRS = dict(DEFAULT_PAIRS, foot=[("R.Heel", "R.Toe.Med")])
 SEGMENT_BODIES = {"pelvis": ["pelvis"], "femur": ["femur"], "tibia": ["tibia"], "foot": ["talus", "calcn", "toes"]}
 # OpenSim body -> the segment whose factor scales it.
 OSIM_SEGMENT = {"pelvis": "pelvis", "torso": "pelvis", "femur_r": "femur", "femur_l": "femur", "tibia_r": "tibia",
@@ -253,3 +256,89 @@ def segment_lengths(description) -> dict:
 
     joints = {"pelvis": "hip_r", "femur": "knee_r", "tibia": "ankle_r", "talus": "subtalar_r", "calcn": "mtp_r"}
     return {seg: float(np.linalg.norm(joint_vector(description, j))) for seg, j in joints.items()}
+
+
+@dataclass
+class Placement:
+    """Marker placement (OpenSim's MarkerPlacer): the static pose ``q`` (over ``coordinates``), the markers moved
+    onto the static trial (``markers``; fixed ones and those the trial lacks unchanged), the static-pose residuals
+    before placement (RMS / max over the weighted markers [m]) and each marker's move [m]."""
+
+    markers: MarkerSet
+    coordinates: tuple
+    q: np.ndarray
+    rms_before: float
+    max_before: float
+    moved: dict
+
+
+def place_markers(osim, markers: MarkerSet, static: MarkerData, *, locked: dict | None = None,
+                  static_window: tuple[float, float] | None = None, body_map=None) -> Placement:
+    """Move model markers to the static trial in the static pose (OpenSim MarkerPlacer).
+
+    1. Static pose: marker IK (``MarkerIK``; weights of ``markers``, weight-0 markers not fitted) of the static
+       trial's mean marker positions over ``static_window`` on ``osim`` (``locked`` coordinates held).
+    2. Every marker that is not ``fixed`` and is seen in the static trial gets the body-frame location of its
+       measured mean position: p_W = R_WB(q) l + c(q) is affine in l (coupled-joint corrections included, as in
+       IK), so l = R_WB⁻¹ (x − c), with R_WB, c from the same kinematics the IK uses.
+    """
+    import dataclasses
+
+    from drake_limb.io.osim import read_osim
+    from drake_limb.kinematics.ik import MarkerIK
+    from drake_limb.kinematics.markers import Marker
+    from drake_limb.kinematics.trc import MarkerData as _MD
+    from drake_limb.model.description import PathPoint
+    from drake_limb.muscles.paths import BodyPoints
+
+    desc = read_osim(osim, body_map=body_map or RIGHT_LIMB, muscles=[])
+    lp = _limb_plant(desc)
+    exp = static.mean(*(static_window or (None, None)))
+    fit = MarkerSet(tuple(m for m in markers.markers if m.name in exp and m.weight > 0), markers.source)
+    ik = MarkerIK(lp, fit, locked=locked, limits=True)
+    one = _MD(static.path, static.rate, static.units, tuple(fit.names), np.array([1]), np.array([0.0]),
+              np.array([[exp[n] for n in fit.names]]))
+    res = ik.solve(one)
+    q = ik.q0.copy()
+    for j, c in enumerate(res.coordinates):
+        q[lp.q_index(c)] = res.q[0, j]
+    out, moved = [], {}
+    todo = [m for m in markers.markers if not m.fixed and m.name in exp]
+    if todo:  # four probe points per marker: its body's origin and unit points
+        unit = np.vstack([np.zeros(3), np.eye(3)])
+        probe = BodyPoints(lp.plant, [PathPoint(m.body, tuple(v)) for m in todo for v in unit], lp.coupled_offsets)
+        P = np.asarray(probe.evaluate(q, with_jacobian=False)[0], dtype=float).reshape(len(todo), 4, 3)
+    placed = {}
+    for k, m in enumerate(todo):
+        c, R = P[k, 0], (P[k, 1:] - P[k, 0]).T
+        placed[m.name] = np.linalg.solve(R, exp[m.name] - c)
+    for m in markers.markers:
+        if m.name not in placed:
+            out.append(m)
+            continue
+        loc = placed[m.name]
+        moved[m.name] = float(np.linalg.norm(loc - np.asarray(m.location)))
+        out.append(dataclasses.replace(m, location=tuple(float(v) for v in loc)))
+    return Placement(MarkerSet(tuple(out), f"{markers.source}, placed on {Path(static.path).name}"),
+                     res.coordinates, res.q[0], float(res.residual_rms[0]), float(res.residual_max[0]), moved)
+
+
+def write_osim_markers(osim_in, marker_set: MarkerSet, osim_out, *, body_map=None) -> None:
+    """Copy ``osim_in`` to ``osim_out`` with its <MarkerSet> replaced by ``marker_set`` (bodies mapped back to the
+    OpenSim names of ``body_map``, default the right limb), OpenSim 4 marker elements."""
+    inverse = {ours: theirs for theirs, ours in (body_map or RIGHT_LIMB).items()}
+    tree = ET.parse(str(osim_in))
+    model = tree.getroot().find("Model")
+    old = model.find("MarkerSet")
+    if old is not None:
+        model.remove(old)
+    ms = ET.SubElement(model, "MarkerSet", name="markerset")
+    objs = ET.SubElement(ms, "objects")
+    for m in marker_set.markers:
+        el = ET.SubElement(objs, "Marker", name=m.name)
+        ET.SubElement(el, "socket_parent_frame").text = f"/bodyset/{inverse.get(m.body, m.body)}"
+        ET.SubElement(el, "location").text = " ".join(repr(float(v)) for v in m.location)
+        ET.SubElement(el, "fixed").text = "true" if m.fixed else "false"
+    ET.SubElement(ms, "groups")
+    Path(osim_out).parent.mkdir(parents=True, exist_ok=True)
+    tree.write(str(osim_out), encoding="UTF-8", xml_declaration=True)

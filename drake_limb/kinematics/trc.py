@@ -35,6 +35,7 @@ class MarkerData:
         frame: (n,) frame numbers.
         time: (n,) times [s].
         positions: (n, m, 3) positions [m] in the lab frame of the file; NaN where the marker is missing.
+        header: the header's key → value fields (line 2 → line 3), e.g. ``OrigDataStartFrame``.
     """
 
     path: str
@@ -44,6 +45,7 @@ class MarkerData:
     frame: np.ndarray
     time: np.ndarray
     positions: np.ndarray
+    header: dict = dataclasses.field(default_factory=dict)
 
     def __len__(self) -> int:
         return len(self.time)
@@ -185,7 +187,7 @@ def read_trc(path: str | os.PathLike, markers=None, *, zeros_as_gaps: bool = Tru
     pos[np.isnan(pos).any(axis=2)] = np.nan
     if zeros_as_gaps:
         pos[(pos == 0.0).all(axis=2)] = np.nan
-    data = MarkerData(src, rate, units, tuple(names), np.array(frames), time, pos)
+    data = MarkerData(src, rate, units, tuple(names), np.array(frames), time, pos, header)
     return data if markers is None else data.select(markers)
 
 
