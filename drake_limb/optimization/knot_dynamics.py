@@ -2,12 +2,14 @@
 
 Residual (generalized forces of the tracked coordinates T, all terms in N·m or N):
 
-    e(q, v, v̇, a, r) = [M(q) v̇ + C(q, v) − τ_g(q) − J_footᵀ F_GRF]_T  −  τ_muscle(q, v, a)_T  −  r
+    e(q, v, v̇, a, r) = [M(q) v̇ + C(q, v) − τ_g(q) − J_footᵀ F_GRF − Σ_s J_sᵀ F_s(q, v)]_T  −  τ_muscle(q, v, a)_T  −  r
     τ_muscle = −(∂l_MT/∂v)ᵀ F_T(l_MT(q), v_MT(q, v), a),   v_MT = (∂l_MT/∂v) v
 
 The multibody part is Drake's ``CalcInverseDynamics`` on the continuous float plant with gravity
 (``CalcForceElementsContribution``) and the measured ground force (``add_ground_force``), exactly as
-``drake_limb.plant.inverse_dynamics``. Only the tracked entries of q, v, v̇ are decision variables; the others
+``drake_limb.plant.inverse_dynamics``; optionally also the model's smooth sphere–half-space contact forces F_s(q, v)
+(``smooth_contact.PlantContacts``: OpenSim's SmoothSphereHalfSpaceForce), added to the same ``MultibodyForces`` so
+that the finite-difference partials below cover them. Only the tracked entries of q, v, v̇ are decision variables; the others
 (prescribed coordinates) are given per knot.
 
 Jacobian (how, stated):
@@ -58,10 +60,12 @@ class KnotDynamics:
         paths: ``MusclePaths`` on ``plant`` (or None: no muscles).
         arrays: the muscles' ``MuscleArrays`` (rigid tendon).
         grf_body: body the measured ground force acts on (or None).
+        contacts: ``PlantContacts`` whose forces act on the plant (or None).
+        fiber_damping: (n,) DeGrooteFregly2016 fiber damping β (or None: 0).
     """
 
     def __init__(self, plant, tracked, *, paths=None, arrays: MuscleArrays | None = None, grf_body: str | None = None,
-                 fd_step: float = 1e-6, path_fd_step: float = 1e-6):
+                 fd_step: float = 1e-6, path_fd_step: float = 1e-6, contacts=None, fiber_damping=None):
         self.plant = plant
         self.tracked = list(tracked)
         self.qi = np.array([plant.GetJointByName(c).position_start() for c in self.tracked], dtype=int)
@@ -74,6 +78,8 @@ class KnotDynamics:
         self._forces = MultibodyForces(plant)
         self._body = plant.GetBodyByName(grf_body) if grf_body else None
         self._h, self._hp = fd_step, path_fd_step
+        self.contacts = contacts
+        self.fiber_damping = None if fiber_damping is None else np.asarray(fiber_damping, dtype=float)
 
     @property
     def k(self) -> int:
@@ -88,11 +94,19 @@ class KnotDynamics:
         plant.CalcForceElementsContribution(ctx, forces)
         if self._body is not None and grf_row is not None:
             add_ground_force(plant, ctx, self._body, grf_row, forces)
+        if self.contacts is not None:
+            self.contacts.add_in_forces(ctx, forces)
         return plant.CalcInverseDynamics(ctx, vdot, forces)
+
+    def contact_forces(self, q, v):
+        """[(force on sphere (3,), point (3,))] per contact at full plant vectors q, v (``PlantContacts.forces``)."""
+        self.plant.SetPositions(self._context, q)
+        self.plant.SetVelocities(self._context, v)
+        return self.contacts.forces(self._context)
 
     def _muscles(self, q, v, a):
         g = self.paths.evaluate(q, v)
-        p = rigid_tendon_force_partials(g.length, g.lengthening_speed, a, self.arrays)
+        p = rigid_tendon_force_partials(g.length, g.lengthening_speed, a, self.arrays, self.fiber_damping)
         return g, p
 
     def evaluate(self, q, v, vdot, a, r, grf_row=None, *, jacobian: bool = True) -> KnotResidual:

@@ -7,8 +7,10 @@ assembled without AutoDiff through the (float-only) muscle paths.
 - ``rigid_tendon_force_partials``: F_T(l_MT, v_MT, a) of the rigid-tendon Hill muscle with constant-width
   pennation (``drake_limb.muscles.contraction``):
       l_M = sqrt((l_MT − l_TS)² + w²),  cos α = (l_MT − l_TS)/l_M,  ṽ_M = v_MT cos α/(v_max l_opt),
-      F_T = F_max (a f_L(l̃_M) f_V(ṽ_M) + f_PE(l̃_M)) cos α,
-  with  ∂l_M/∂l_MT = cos α,  ∂cos α/∂l_MT = w²/l_M³.
+      F_T = F_max (a f_L(l̃_M) f_V(ṽ_M) + f_PE(l̃_M) + β ṽ_M) cos α,
+  with  ∂l_M/∂l_MT = cos α,  ∂cos α/∂l_MT = w²/l_M³.  β is the fiber damping of OpenSim's DeGrooteFregly2016Muscle
+  (``fiber_damping``; normalized damping force β ṽ_M added to the fiber force; 0 by default, as
+  ``drake_limb.muscles``, which has none).
 - ``activation_dynamics_partials``: ȧ = f(u, a) of De Groote et al. 2016 (``activation_derivative_smooth``):
       F = ½ tanh(b (u − a)), z = ½ + 1.5 a, g = (F + ½)/(τ_act z) + (½ − F) z/τ_deact, f = g (u − a).
 """
@@ -31,8 +33,9 @@ class MuscleForcePartials(NamedTuple):
     norm_fiber_length: np.ndarray
 
 
-def rigid_tendon_force_partials(l_mt, v_mt, a, arrays: MuscleArrays) -> MuscleForcePartials:
+def rigid_tendon_force_partials(l_mt, v_mt, a, arrays: MuscleArrays, fiber_damping=None) -> MuscleForcePartials:
     l_mt, v_mt, a = (np.asarray(x, dtype=float) for x in (l_mt, v_mt, a))
+    beta = 0.0 if fiber_damping is None else np.asarray(fiber_damping, dtype=float)
     w2 = np.maximum(arrays.width**2, (_WIDTH_FLOOR * arrays.l_opt) ** 2)
     along = l_mt - arrays.l_ts
     l_m = np.sqrt(along * along + w2)
@@ -46,11 +49,11 @@ def rigid_tendon_force_partials(l_mt, v_mt, a, arrays: MuscleArrays) -> MuscleFo
     fpe = curves.passive_force_length(nl, arrays.passive_strain)
     dfpe = curves.passive_force_length_derivative(nl, arrays.passive_strain)
     fv, dfv = curves.force_velocity(nv), curves.force_velocity_derivative(nv)
-    Fm = arrays.F_max * (a * fl * fv + fpe)  # fiber force
+    Fm = arrays.F_max * (a * fl * fv + fpe + beta * nv)  # fiber force
     force = Fm * cos_a
-    d_length = (arrays.F_max * ((a * dfl * fv + dfpe) * dnl + a * fl * dfv * v_mt * dcos / vscale) * cos_a
+    d_length = (arrays.F_max * ((a * dfl * fv + dfpe) * dnl + (a * fl * dfv + beta) * v_mt * dcos / vscale) * cos_a
                 + Fm * dcos)
-    d_speed = arrays.F_max * a * fl * dfv * cos_a * cos_a / vscale
+    d_speed = arrays.F_max * (a * fl * dfv + beta) * cos_a * cos_a / vscale
     d_activation = arrays.F_max * fl * fv * cos_a
     return MuscleForcePartials(force, d_length, d_speed, d_activation, nl)
 

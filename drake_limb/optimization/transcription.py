@@ -11,6 +11,12 @@ Transcription (trapezoidal rule on N knots t_0 … t_{N−1}, intervals h_i = t_
     a_lo ≤ a_i, u_i ≤ a_hi,  q_lo ≤ q_i ≤ q_hi,  |r_i| ≤ r_max
     min  Σ_i w_i [Σ_m a_im² + w_q Σ_j (q_ij − q_ref,ij)² + w_r Σ_j r_ij² + w_u Σ_m (u_im − a_im)²]
          (trapezoid weights w_i ≈ ∫ dt; the small w_u term is stated in ``CollocationWeights``)
+       + Σ_i w_i [w_v Σ_j (v_ij − v_ref,ij)² + w_e Σ_m u_im² + w_F/(m g) Σ_groups |P (F_g(q_i, v_i) − F_ref,g,i)|²]
+         (optional terms, zero by default, for OpenSim Moco's MocoTrack problems: speed tracking, control effort
+          on the excitations, and contact-force tracking of MocoContactTrackingGoal with F_g the sum of the
+          group's smooth sphere contact forces on the feet, P the projection onto a plane, m g the body weight)
+    optional endpoint equalities X_0[j] = X_{N−1}[j'] (``add_endpoint_equalities``: periodicity / left-right
+    symmetry of a half gait cycle, as MocoPeriodicityGoal), linear.
 
 Prescribed coordinates are not variables: their q, v, v̇ per knot are given (known functions of time), and
 their equations of motion are not enforced (the prescribed motion supplies whatever they need, reported).
@@ -52,6 +58,9 @@ class CollocationWeights:
     tracking: float = 1.0e3
     reserve: float = 1.0
     excitation: float = 1.0e-3
+    speed_tracking: float = 0.0   # w_v [s²/rad²] per (v − v_ref)²
+    excitation_effort: float = 0.0  # w_e per u²
+    grf_tracking: float = 0.0     # w_F [1/N] per |ΔF|² / (m g)
 
 
 @dataclass
@@ -83,6 +92,7 @@ class CollocationSolution:
     objective_terms: dict
     max_violation: dict
     violations: list = field(default_factory=list)  # the worst constraint per group (descending)
+    contact_force: np.ndarray | None = None  # (N, groups, 3) [N] summed smooth-contact force per group
 
     def report(self) -> dict:
         return {"solver": self.solver, "status": self.status, "success": self.success,
@@ -117,12 +127,21 @@ class TrapezoidalTracking:
             (zero ``v`` and ``vdot``: the motion starts or ends from a static hold). A boundary ``q`` outside
             ``q_bounds`` is refused before solving (InputError naming the coordinate).
         torque_scale: the dynamics residual is divided by it [N m].
+        reserve_bound may also be a (k,) array (0 = no reserve on that coordinate).
+        v_reference: (N, k) speed target (with weights.speed_tracking).
+        grf_reference: (N, G, 3) contact-force target per group [N]; grf_groups: G lists of contact indices of
+            ``dynamics.contacts``; grf_normalization: m g [N]; grf_plane_normal: the error is projected onto the
+            plane normal to it (MocoContactTrackingGoal "plane" projection).
+        activation_smoothing: b of the activation dynamics' tanh switch (10; OpenSim 4.6's DeGrooteFregly2016Muscle
+            ``activation_dynamics_smoothing`` defaults to 0.1).
     """
 
     def __init__(self, dynamics: KnotDynamics, times, q_full, v_full, vdot_full, q_reference, *, grf=None,
                  tau_act=None, tau_deact=None, weights: CollocationWeights = CollocationWeights(),
                  activation_bounds=(0.02, 1.0), reserve_bound: float | None = 100.0, q_bounds=None,
-                 boundary: dict | None = None, torque_scale: float = 10.0, muscles: list[str] | None = None):
+                 boundary: dict | None = None, torque_scale: float = 10.0, muscles: list[str] | None = None,
+                 v_reference=None, grf_reference=None, grf_groups=None, grf_normalization: float = 1.0,
+                 grf_plane_normal=(0.0, 0.0, 1.0), activation_smoothing: float = 10.0):
         self.dyn = dynamics
         self.times = np.asarray(times, dtype=float)
         N = len(self.times)
@@ -138,10 +157,22 @@ class TrapezoidalTracking:
         self.weights = weights
         self.activation_bounds = tuple(float(b) for b in activation_bounds)
         self.reserve_bound = reserve_bound
+        self.v_reference = None if v_reference is None else np.asarray(v_reference, dtype=float)
+        self.grf_reference = None if grf_reference is None else np.asarray(grf_reference, dtype=float)
+        self.grf_groups = [list(g) for g in (grf_groups or [])]
+        self.grf_normalization = float(grf_normalization)
+        nrm = np.asarray(grf_plane_normal, dtype=float)
+        self.grf_projection = np.eye(3) - np.outer(nrm, nrm) / float(nrm @ nrm)
+        if weights.speed_tracking and self.v_reference is None:
+            raise InputError("weights.speed_tracking needs v_reference")
+        if weights.grf_tracking and (self.grf_reference is None or not self.grf_groups
+                                     or dynamics.contacts is None):
+            raise InputError("weights.grf_tracking needs grf_reference, grf_groups and contacts in the dynamics")
         self.torque_scale = float(torque_scale)
         self.muscles = list(muscles) if muscles is not None else [f"muscle_{i}" for i in range(n)]
         self.tau_act = np.broadcast_to(np.asarray(0.01 if tau_act is None else tau_act, dtype=float), (n,))
         self.tau_deact = np.broadcast_to(np.asarray(0.04 if tau_deact is None else tau_deact, dtype=float), (n,))
+        self.activation_smoothing = float(activation_smoothing)   # b of the De Groote tanh switch
         self.h = np.diff(self.times)
         w = np.zeros(N)
         w[:-1] += self.h / 2
@@ -196,8 +227,9 @@ class TrapezoidalTracking:
         if n:
             prog.AddBoundingBoxConstraint(lo, hi, self.A.ravel())
             prog.AddBoundingBoxConstraint(lo, hi, self.U.ravel())
-        rb = 0.0 if reserve_bound is None else float(reserve_bound)
-        prog.AddBoundingBoxConstraint(-rb, rb, self.R.ravel())
+        rb = np.broadcast_to(np.zeros(k) if reserve_bound is None else np.asarray(reserve_bound, dtype=float), (k,))
+        for i in range(N):
+            prog.AddBoundingBoxConstraint(-rb, rb, self.R[i])
         if q_bounds is not None:
             qlo, qhi = (np.asarray(b, dtype=float) for b in q_bounds)
             for i in range(N):
@@ -236,6 +268,16 @@ class TrapezoidalTracking:
                                       np.zeros(2 * n), np.concatenate([self.A[i], self.U[i]]), is_convex=True)
             if weights.reserve and reserve_bound is not None:
                 prog.AddQuadraticCost(2 * wi * weights.reserve * np.eye(k), np.zeros(k), self.R[i], is_convex=True)
+            if weights.speed_tracking:
+                c = wi * weights.speed_tracking
+                prog.AddQuadraticCost(2 * c * np.eye(k), -2 * c * self.v_reference[i],
+                                      c * float(self.v_reference[i] @ self.v_reference[i]), self.V[i],
+                                      is_convex=True)
+            if n and weights.excitation_effort:
+                prog.AddQuadraticCost(2 * wi * weights.excitation_effort * np.eye(n), np.zeros(n), self.U[i],
+                                      is_convex=True)
+            if weights.grf_tracking:
+                prog.AddCost(self._grf_cost(i), np.concatenate([self.Q[i], self.V[i]]))
 
         # Default initial guess: the given tracked entries, activations at the lower bound.
         self.set_initial_guess(q=self.q_full[:, dynamics.qi], v=self.v_full[:, dynamics.vi],
@@ -260,6 +302,59 @@ class TrapezoidalTracking:
                 b = self.prog.AddBoundingBoxConstraint(row, row, X[i])
                 self._bindings.append((key, i, b, 1.0, self.dyn.tracked))
         self.set_initial_guess(q=q, v=v, vdot=vdot)
+
+    def add_endpoint_equalities(self, pairs) -> None:
+        """Linear equalities X_0[a] = X_{N−1}[b] for pairs (kind, a, b), kind in q, v, a, u, r; a, b are coordinate
+        names (q, v, r) or muscle names (a, u). Periodicity: a = b; left-right symmetry of a half cycle: a = the
+        mirror of b (MocoPeriodicityGoalPair(initial, final))."""
+        table = {"q": (self.Q, self.dyn.tracked), "v": (self.V, self.dyn.tracked), "r": (self.R, self.dyn.tracked),
+                 "a": (self.A, self.muscles), "u": (self.U, self.muscles)}
+        for kind, first, last in pairs:
+            if kind not in table:
+                raise InputError(f"endpoint equality kind must be one of {sorted(table)}, got {kind!r}")
+            X, names = table[kind]
+            for nm in (first, last):
+                if nm not in names:
+                    raise InputError(f"endpoint equality: {nm!r} is not among the {kind} variables {names}")
+            b = self.prog.AddLinearEqualityConstraint(np.array([[1.0, -1.0]]), np.zeros(1),
+                                                      [X[0, names.index(first)], X[-1, names.index(last)]])
+            self._bindings.append((f"endpoint_{kind}", 0, b, 1.0, [f"{first}(0)={last}(T)"]))
+
+    def contact_group_forces(self, q_full, v_full) -> np.ndarray:
+        """(G, 3) summed contact force on the spheres of each group [N] at full plant vectors."""
+        per = self.dyn.contact_forces(q_full, v_full)
+        return np.array([np.sum([per[j][0] for j in g if per[j] is not None] or [np.zeros(3)], axis=0)
+                         for g in self.grf_groups])
+
+    def grf_cost(self, i, x, gradient=True, step=1e-6):
+        """w_i w_F/(m g) Σ_g |P(F_g − F_ref)|² at knot i for x = [q_i, v_i] (tracked), and its gradient (central
+        differences of the float contact forces, step 1e-6)."""
+        k = self.k
+        scale = self.quad_weights[i] * self.weights.grf_tracking / self.grf_normalization
+
+        def value(xx):
+            qf, vf, _ = self._plant_vectors(i, xx[:k], xx[k:], np.zeros(k))
+            err = (self.contact_group_forces(qf, vf) - self.grf_reference[i]) @ self.grf_projection.T
+            return scale * float(np.sum(err * err))
+
+        c = value(x)
+        if not gradient:
+            return c, None
+        g = np.empty(2 * k)
+        for j in range(2 * k):
+            d = np.zeros(2 * k)
+            d[j] = step
+            g[j] = (value(x + d) - value(x - d)) / (2 * step)
+        return c, g
+
+    def _grf_cost(self, i):
+        def cost(x):
+            xv = ExtractValue(x).ravel() if x.dtype == object else np.asarray(x, dtype=float)
+            c, g = self.grf_cost(i, xv, gradient=x.dtype == object)
+            if g is None:
+                return c
+            return _autodiff_out(x, np.array([c]), g[None, :])[0]
+        return cost
 
     # ---------------------------------------------------------------------------------------------------------
     def _plant_vectors(self, i, q, v, vd):
@@ -292,8 +387,9 @@ class TrapezoidalTracking:
         """Value and Jacobian (n, 4n) of a_{i+1} − a_i − h/2 (f_i + f_{i+1}) for x = [a_i, u_i, a_{i+1}, u_{i+1}]."""
         n, h = self.n, self.h[i]
         a0, u0, a1, u1 = x[:n], x[n:2 * n], x[2 * n:3 * n], x[3 * n:]
-        f0, f0u, f0a = activation_dynamics_partials(u0, a0, self.tau_act, self.tau_deact)
-        f1, f1u, f1a = activation_dynamics_partials(u1, a1, self.tau_act, self.tau_deact)
+        b = self.activation_smoothing
+        f0, f0u, f0a = activation_dynamics_partials(u0, a0, self.tau_act, self.tau_deact, b)
+        f1, f1u, f1a = activation_dynamics_partials(u1, a1, self.tau_act, self.tau_deact, b)
         value = a1 - a0 - h / 2 * (f0 + f1)
         J = np.hstack([np.diag(-1 - h / 2 * f0a), np.diag(-h / 2 * f0u), np.diag(1 - h / 2 * f1a),
                        np.diag(-h / 2 * f1u)])
@@ -382,11 +478,15 @@ class TrapezoidalTracking:
         force, nfl = np.zeros((N, n)), np.zeros((N, n))
         mom, idm = np.zeros((N, k)), np.zeros((N, k))
         qf_all, vf_all = self.q_full.copy(), self.v_full.copy()
+        G = len(self.grf_groups) if self.dyn.contacts is not None else 0
+        contact = np.zeros((N, G, 3))
         for i in range(N):
             res, _ = self.knot_residual(i, np.concatenate([q[i], v[i], vd[i], a[i], r[i]]), jacobian=False)
             force[i], nfl[i], mom[i], idm[i] = res.muscle_force, res.norm_fiber_length, res.muscle_moment, \
                 res.inverse_dynamics
             qf_all[i, self.dyn.qi], vf_all[i, self.dyn.vi] = q[i], v[i]
+            if G:
+                contact[i] = self.contact_group_forces(qf_all[i], vf_all[i])
         w, W = self.quad_weights, self.weights
         terms = {
             "activation": float(W.activation * np.sum(w[:, None] * a**2)) if n else 0.0,
@@ -394,6 +494,14 @@ class TrapezoidalTracking:
             "reserve": float(W.reserve * np.sum(w[:, None] * r**2)) if self.reserve_bound is not None else 0.0,
             "excitation": float(W.excitation * np.sum(w[:, None] * (u - a) ** 2)) if n else 0.0,
         }
+        if W.speed_tracking:
+            terms["speed_tracking"] = float(W.speed_tracking * np.sum(w[:, None] * (v - self.v_reference) ** 2))
+        if n and W.excitation_effort:
+            terms["excitation_effort"] = float(W.excitation_effort * np.sum(w[:, None] * u**2))
+        if W.grf_tracking:
+            err = (contact - self.grf_reference) @ self.grf_projection.T
+            terms["grf_tracking"] = float(W.grf_tracking / self.grf_normalization
+                                          * np.sum(w[:, None, None] * err * err))
         terms["unweighted"] = {"integral_sum_a2": float(np.sum(w[:, None] * a**2)) if n else 0.0,
                                "integral_sum_q_error2_rad2": float(np.sum(w[:, None] * (q - self.q_reference)**2)),
                                "integral_sum_r2_N2m2": float(np.sum(w[:, None] * r**2))}
@@ -410,9 +518,13 @@ class TrapezoidalTracking:
             activation=a, excitation=u, reserve=r, muscle_force=force, norm_fiber_length=nfl, muscle_moment=mom,
             inverse_dynamics=idm, q_full=qf_all, v_full=vf_all, solver=solver, status=status, success=success,
             iterations=iterations, function_evaluations=function_evaluations, solve_time=solve_time,
-            objective=float(terms["activation"] + terms["tracking"] + terms["reserve"] + terms["excitation"]),
+            objective=float(sum(val for key, val in terms.items() if key != "unweighted")),
             objective_terms=terms,
-            max_violation=max_violation, violations=worst)
+            max_violation=max_violation, violations=worst, contact_force=contact if G else None)
+
+    def _reserve_limits(self) -> np.ndarray:
+        rb = np.zeros(self.k) if self.reserve_bound is None else np.asarray(self.reserve_bound, dtype=float)
+        return np.broadcast_to(rb, (self.k,))
 
     def _values(self, X, x) -> np.ndarray:
         if not X.size:
@@ -425,7 +537,8 @@ class TrapezoidalTracking:
         out = []
         units = {"dynamics": "N m", "q_defect": "rad", "v_defect": "rad/s", "activation_defect": "-",
                  "initial_q": "rad", "final_q": "rad", "initial_v": "rad/s", "final_v": "rad/s",
-                 "fixed_q": "rad", "fixed_v": "rad/s", "fixed_vdot": "rad/s2"}
+                 "fixed_q": "rad", "fixed_v": "rad/s", "fixed_vdot": "rad/s2", "endpoint_q": "rad",
+                 "endpoint_v": "rad/s", "endpoint_a": "-", "endpoint_u": "-", "endpoint_r": "N m"}
         for group, i, b, scale, labels in self._bindings:
             value = np.atleast_1d(self.prog.EvalBinding(b, x))
             lo, hi = b.evaluator().lower_bound(), b.evaluator().upper_bound()
@@ -439,7 +552,7 @@ class TrapezoidalTracking:
         for name, X, lo, hi, labels, unit in (
                 ("activation_bounds", self.A, lo_a, hi_a, self.muscles, "-"),
                 ("excitation_bounds", self.U, lo_a, hi_a, self.muscles, "-"),
-                ("reserve_bounds", self.R, -(self.reserve_bound or 0.0), self.reserve_bound or 0.0,
+                ("reserve_bounds", self.R, -self._reserve_limits(), self._reserve_limits(),
                  list(self.dyn.tracked), "N m")):
             if not X.size:
                 continue
