@@ -49,6 +49,7 @@ class IKResult:
     missing: dict = field(default_factory=dict)   # marker -> frames it was missing in
     wall_time: float = 0.0
     iterations: np.ndarray | None = None
+    weighted: int | None = None                   # markers with weight > 0 (weight-0 markers are never used)
 
     def column(self, name: str) -> np.ndarray:
         if name not in self.coordinates:
@@ -63,10 +64,11 @@ class IKResult:
         return out
 
     def summary(self) -> dict:
+        n_weighted = len(self.marker_names) if self.weighted is None else self.weighted
         return {"frames": int(len(self.time)), "marker_rms_mean_m": float(np.mean(self.residual_rms)),
                 "marker_rms_max_m": float(np.max(self.residual_rms)),
                 "marker_error_max_m": float(np.max(self.residual_max)),
-                "frames_with_missing_markers": int(np.sum(self.markers_used < len(self.marker_names))),
+                "frames_with_missing_markers": int(np.sum(self.markers_used < n_weighted)),
                 "missing_marker_frames": {k: v for k, v in self.missing.items() if v},
                 "wall_time_s": self.wall_time,
                 "frames_per_second": float(len(self.time) / self.wall_time) if self.wall_time else None}
@@ -234,7 +236,7 @@ class MarkerIK:
         return IKResult(time=np.array(data.time, dtype=float), coordinates=self.coordinates,
                         rotational=self.rotational, q=q_out, residual_rms=rms, residual_max=mx, markers_used=used,
                         marker_names=self.names, marker_errors=err, missing=missing, wall_time=wall,
-                        iterations=nfev)
+                        iterations=nfev, weighted=int((self.w > 0).sum()))
 
 
 def make_ik(model, marker_set: MarkerSet, *, locked: dict | None = None) -> MarkerIK:
