@@ -19,8 +19,10 @@ controller:
   reserve_limit: 200.0
   # Gains: the default job's divided by 4. In stance the leg is a closed chain (pelvis prescribed, foot on the
   # ground) and the PID's endpoint stiffness (~kp / r^2, r the knee's small lever arm near extension) turns sub-mm
-  # inconsistencies between the IK foot height and the ground into hundreds of N. Chosen on subject01 (stance
-  # vertical GRF RMSE 0.25 BW with the default gains, 0.17 BW with these; tracking RMSE ~1 deg); PS ss1 is held out.
+  # inconsistencies between the IK foot height and the ground into hundreds of N. Chosen on subject01 by its stance
+  # GRF RMSE (stated: a choice made on the GRF; vertical 0.25 BW with the default gains, 0.17 BW with these, tracking
+  # RMSE ~1 deg) before the ground block's compliance below; re-checked with it on subject01: default gains
+  # vertical/AP 0.060/0.044 BW, these 0.051/0.016 BW. PS ss1 is held out.
   gains:                    # [kp N m/rad, ki N m/(rad s), kd N m s/rad]
     hip_flexion_l: [750.0, 1500.0, 15.0]
     knee_angle_l: [375.0, 750.0, 6.0]
@@ -41,6 +43,20 @@ ground:
   floor: {height: -0.006, extent: [-1.5, 2.5, -1.0, 1.0]}
   friction: 0.8
   start_tolerance: 0.01
+  # Contact-mode compliance of the prescribed coordinates (drake_limb/diagrams.py: scaled_prescribed_gains,
+  # prescribed_feedforward). With the pelvis prescribed and the foot on the floor the leg is a closed chain: each
+  # prescribed coordinate's ID moment is fed forward (else a PD carries it only through a tracking error), and
+  # - pelvis_ty x 0.01 (2e4 N/m): the pelvis is held up/down by its ID force (the rest of the body's weight and
+  #   inertia) instead of a 2e6 N/m spring, so a mm of mismatch between the IK foot height and the floor is a few mm
+  #   of pelvis height (max 3.8 mm on subject01, 7.5 mm on PS) instead of hundreds of N of vertical force. Chosen on
+  #   subject01 by a kinematic criterion: the softest of x0.1/0.01/0.001 keeping the pelvis within 5 mm of the IK
+  #   (x0.001: 11 mm). PS is held out.
+  # - hip_adduction/hip_rotation/subtalar/mtp x 0.1: these follow the IK stiffly but cannot all be consistent with
+  #   the sole's grip (and the IK's mtp is locked at 0, so the toes would dig in at heel-off); x0.1 lets them yield
+  #   (<1 deg at the hip, ~2-5 deg at subtalar/mtp). Chosen on subject01 (x0.01 diverged in swing there).
+  prescribed_feedforward: inverse_dynamics
+  prescribed_gains_scale: {pelvis_ty: 0.01, hip_adduction_l: 0.1, hip_rotation_l: 0.1, subtalar_angle_l: 0.1,
+                           mtp_angle_l: 0.1}
 
 validation:
   emg: ../../shared/data/grand_challenge_PS_fifth_modenese/c3d/PS_ngait_og_ss1.c3d

@@ -7,9 +7,11 @@
     measured GRF ──► applied_grf ──spatial_forces──► limb_plant ◄──body_poses──────────────────┘
 
 The controller is strategy A (``pid_recruitment``: PID + ID feedforward + group recruitment, reserves into Σ),
-C (``predefined_pid``) or B (``emg_trim``: EMG excitations, the length trim into Σ). A contact knee adds the
-ligament forces into Σ and a contact reporter on the plant's contact results. Strategy D's static optimization is
-an analysis without a diagram (``drake_limb.simulation.emg_assisted_so``).
+C (``predefined_pid``), B (``emg_trim``: EMG excitations, the length trim into Σ) or D's muscle-force-driven mode
+(``force_driven``: the EMG-assisted static-optimization forces applied along the muscle paths into Σ in place of
+the muscles' own force, the tracked coordinates prescribed by PD). A contact knee adds the ligament forces into Σ
+and a contact reporter on the plant's contact results. Strategy D's step 1 alone is an analysis without a diagram
+(``drake_limb.simulation.emg_assisted_so``).
 """
 
 from __future__ import annotations
@@ -27,8 +29,9 @@ from drake_limb.contact.ground_reaction import AddGroundReactionReporter
 from drake_limb.contact.metrics import AddKneeContactReporter
 from drake_limb.contact.shoe import (SHOE_INSTANCE, ShoeBeforeFinalize, ShoeIds, check_initial_contact,
                                      ground_from_dict, load_shoe)
-from drake_limb.knee.limb_knee_gait import AddKneeMomentArms, knee_moment_arms, knee_start_positions
+from drake_limb.knee.limb_knee_gait import AddKneeMomentArms, knee_moment_arms, knee_start_positions, on_patella_track
 from drake_limb.controllers.emg_trim import LengthTrimController
+from drake_limb.controllers.force_table import MuscleForceTable, emg_assisted_forces
 from drake_limb.controllers.pid_tracking import PidRecruitmentController
 from drake_limb.controllers.predefined import cmc_activations
 from drake_limb.controllers.predefined_pid import PredefinedPidController
@@ -88,7 +91,7 @@ def initial_hold(R: np.ndarray, F_active: np.ndarray, F_passive: np.ndarray, tau
 
 
 def baseline_activations(paths, arrays, q_ref, v_ref, tau_id, vi, times, lower, upper, *, elastic: bool,
-                         every: float = 0.01):
+                         every: float = 0.01, knee=None, limb=None):
     """A time-varying recruitment baseline: the minimum-effort activations that balance the inverse-dynamics
     moments along the reference (``initial_hold`` at every ``every`` seconds), in place of the constant
     a_m(t0) of Navacchia 2019 (stated extension; ``controller.baseline: initial_hold`` is the paper's form).
@@ -97,9 +100,11 @@ def baseline_activations(paths, arrays, q_ref, v_ref, tau_id, vi, times, lower, 
     """
     step = max(1, int(round(every / (times[1] - times[0]))))
     idx = np.unique(np.append(np.arange(0, len(times), step), len(times) - 1))
+    q_ref, v_ref = on_patella_track(knee, limb, q_ref, v_ref)  # contact knee: patella on the controller's track
     out = []
     for k in idx:
-        geom = paths.evaluate(q_ref[k], v_ref[k])
+        q = q_ref[k]
+        geom = paths.evaluate(q, v_ref[k])
         if elastic:
             passive = elastic_tendon_equilibrium(0.0, geom.length, arrays).tendon_force
             active = elastic_tendon_equilibrium(1.0, geom.length, arrays).tendon_force - passive
@@ -107,7 +112,8 @@ def baseline_activations(paths, arrays, q_ref, v_ref, tau_id, vi, times, lower, 
         else:
             f = rigid_tendon_force(0.0, rigid_tendon_state(geom.length, geom.lengthening_speed, arrays), arrays)
             passive, active = f.passive, f.active_per_activation
-        out.append(initial_hold(geom.moment_arms[:, vi], active, passive, tau_id[k, vi], lower, upper))
+        R = knee_moment_arms(knee, limb, geom.moment_arms, q)  # contact knee: through the patella track
+        out.append(initial_hold(R[:, vi], active, passive, tau_id[k, vi], lower, upper))
     return times[idx], np.array(out)
 
 
@@ -156,9 +162,10 @@ def _change_prestrain(knee, changes: dict, source: str):
     return dataclasses.replace(knee, ligaments=ligaments)
 
 
-def _emg_trim(builder, scenario, muscles, paths, plant, times, q_ref, v_ref, model, k):
+def _emg_trim(builder, scenario, muscles, paths, limb, times, q_ref, v_ref, model, k):
     """Strategy B: EMG excitations feed the muscles; the length trim closes the loop (controllers/emg_trim.py).
     Returns (the trim system, the excitation port, a zero moment-command/reserve port, the total-force port)."""
+    plant = limb.plant
     names = [m.name for m in model.description.muscles]
     excitation = np.nan_to_num(emg_excitations(
         times, names, scenario.path("controller.emg.file"), scenario.get("controller.emg.map"),
@@ -166,7 +173,7 @@ def _emg_trim(builder, scenario, muscles, paths, plant, times, q_ref, v_ref, mod
     source = _vector_source(builder, times, excitation, "emg_excitation")
     builder.Connect(source.get_output_port(), muscles.GetInputPort("excitation"))
     lengths, speeds = [], []
-    for qk, vk in zip(q_ref, v_ref):
+    for qk, vk in zip(*on_patella_track(model.contact_knee, limb, q_ref, v_ref)):
         geom = paths.evaluate(qk, vk)
         lengths.append(geom.length)
         speeds.append(geom.lengthening_speed)
@@ -181,6 +188,40 @@ def _emg_trim(builder, scenario, muscles, paths, plant, times, q_ref, v_ref, mod
     zeros = builder.AddSystem(ConstantVectorSource(np.zeros(k)))
     zeros.set_name("no_joint_moment_command")
     return trim, source.get_output_port(), zeros.get_output_port(), trim.GetOutputPort("total_force")
+
+
+def _force_driven(builder, scenario, muscles, paths, limb, model, times, q_ref, v_ref, tau_id, vi):
+    """Strategy D, step 2 (controllers/force_table.py): the EMG-assisted static optimization on this limb at the
+    trial's frames (every ``simulation.log_period``; a contact knee's patella on its track and the controller's
+    moment arms through it, τ_ID from this plant), its forces as a table driving ``MuscleForceTable`` along the
+    muscles' real paths. Returns (the force system, activation port, force port, ID moment port, reserve port)."""
+    knee = model.contact_knee
+    names = [m.name for m in model.description.muscles]
+    tracked = model.tracked_coordinates
+    step = max(1, int(round(scenario.number("simulation.log_period", positive=True) / (times[1] - times[0]))))
+    idx = np.unique(np.append(np.arange(0, len(times), step), len(times) - 1))
+    q_so, v_so = on_patella_track(knee, limb, q_ref[idx], v_ref[idx])
+    u = None
+    if scenario.get("controller.emg.file") is not None:
+        u = emg_excitations(times[idx], names, scenario.path("controller.emg.file"), scenario.get("controller.emg.map"),
+                            time_offset=scenario.number("controller.emg.time_offset"))
+    so = emg_assisted_forces(paths, MuscleArrays.from_muscles(model.description.muscles), q_so, v_so,
+                             tau_id[idx][:, vi], vi, excitations=u,
+                             bound_width=scenario.number("controller.so.bound_width"),
+                             reserve_weight=scenario.number("controller.so.reserve_weight", positive=True),
+                             moment_arms=lambda R, q: knee_moment_arms(knee, limb, R, q), time=times[idx],
+                             muscles=names, coordinates=tracked)
+    t = times[idx]
+    forces = _vector_source(builder, t, so.muscle_forces, "so_muscle_force")
+    activation = _vector_source(builder, t, so.activations, "so_activation")
+    table = builder.AddSystem(MuscleForceTable(n=len(names), nv=limb.plant.num_velocities()))
+    builder.Connect(forces.get_output_port(), table.GetInputPort("muscle_force"))
+    builder.Connect(muscles.GetOutputPort("moment_arms"), table.GetInputPort("moment_arms"))  # the real paths
+    builder.Connect(activation.get_output_port(), muscles.GetInputPort("excitation"))  # (fiber lengths for the log)
+    moments = _vector_source(builder, t, tau_id[idx][:, vi], "inverse_dynamics_moments")
+    reserves = _vector_source(builder, t, so.result.reserves, "so_reserve_moments")
+    return (table, activation.get_output_port(), forces.get_output_port(), moments.get_output_port(),
+            reserves.get_output_port())
 
 
 def _predefined_activations(scenario: Scenario, muscles, times, arrays, a_min) -> np.ndarray:
@@ -211,17 +252,52 @@ def _single_coordinate_model(model: LimbModel, scenario: Scenario) -> LimbModel:
     return dataclasses.replace(model, tracked={coord: model.tracked[coord]}, prescribed=prescribed)
 
 
+def scaled_prescribed_gains(prescribed: dict, scale: dict, source: str) -> dict:
+    """The prescribed coordinates' PD gains (kp, kd) times ``scale[coordinate]`` (``ground.prescribed_gains_scale``;
+    contact mode only). With the ground force predicted the leg is a closed chain: a stiff PD on a coordinate that the
+    trial's kinematics cannot make consistent with the floor (hip rotation/adduction, subtalar) fights the sole's grip
+    and turns sub-degree inconsistencies into shear and free moment; a softer one lets the coordinate yield."""
+    unknown = sorted(set(scale or {}) - set(prescribed))
+    if unknown:
+        raise InputError(f"ground.prescribed_gains_scale: {unknown} are not prescribed coordinates of the model "
+                         f"({sorted(prescribed)})", source)
+    bad = {c: f for c, f in (scale or {}).items()
+           if isinstance(f, bool) or not isinstance(f, (int, float)) or not f > 0}
+    if bad:
+        raise InputError(f"ground.prescribed_gains_scale: factors must be numbers > 0, got {bad}", source)
+    return {c: (kp * (scale or {}).get(c, 1.0), kd * (scale or {}).get(c, 1.0)) for c, (kp, kd) in prescribed.items()}
+
+
+def prescribed_feedforward(plant, instance, tau_id: np.ndarray, coordinates=None) -> np.ndarray:
+    """(T, n_actuators) of ``instance``: the inverse-dynamics generalized force of each PD-actuated (prescribed)
+    coordinate, the feed-forward term of Drake's PD actuator u = −K_p (q − q_d) − K_d (v − v_d) + u_ff
+    (``ground.prescribed_feedforward: inverse_dynamics``, contact mode). Without it a prescribed coordinate carries
+    its joint moment only through a tracking error (e.g. 70 N m of hip abduction is 2° at K_p = 2e3 N m/rad); with
+    the foot on the floor the leg is a closed chain whose joint moments fix the ground wrench, so a moment missing at
+    hip adduction/rotation or subtalar shows up as vertical force, shear and free moment instead. ``coordinates``:
+    only these joints get it (others 0), e.g. the model's prescribed ones and not strategy D's PD-held tracked ones."""
+    joints = [plant.get_joint_actuator(a).joint() for a in plant.GetJointActuatorIndices(instance)]
+    tau = np.asarray(tau_id, dtype=float)[:, [j.velocity_start() for j in joints]]
+    if coordinates is not None:
+        tau[:, [k for k, j in enumerate(joints) if j.name() not in set(coordinates)]] = 0.0
+    return tau
+
+
 def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
     """Build the tracking diagram the scenario describes (strategy A, or strategy C with ``predefined_pid``)."""
     model, trial = load_model_and_trial(scenario)
     dt = scenario.number("simulation.time_step", positive=True)
-    kind = scenario.choice("controller.kind", ("pid_recruitment", "predefined_pid", "emg_trim"))
+    kind = scenario.choice("controller.kind", ("pid_recruitment", "predefined_pid", "emg_trim", "force_driven"))
     if kind == "predefined_pid":
         model = _single_coordinate_model(model, scenario)
     tracked = model.tracked_coordinates
     gains = scenario.get("controller.gains")
     missing = [c for c in tracked if c not in gains]
-    if missing and kind != "emg_trim":
+    plant_prescribed = model.prescribed
+    if kind == "force_driven":  # D: the tracked coordinates (knee flexion, hip, ankle) follow the trial by PD
+        kp, kd = scenario.get("controller.prescribe_gains")
+        plant_prescribed = {**model.prescribed, **{c: (float(kp), float(kd)) for c in tracked}}
+    if missing and kind not in ("emg_trim", "force_driven"):
         raise InputError(f"controller.gains has no entry for tracked coordinates {missing}", scenario.source)
     description = model.description
 
@@ -234,7 +310,10 @@ def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
         shoe, ground, shoe_ids = load_shoe(scenario.path("ground.shoe")), ground_from_dict(
             scenario.get("ground"), scenario.source), ShoeIds()
         before_finalize = ShoeBeforeFinalize(shoe, ground, shoe_ids, then=before_finalize)
-    limb = AddLimbPlant(builder, description, time_step=dt, prescribed=model.prescribed,
+        # (the plant's gains only: the contact knee's static settle at the first frame keeps the model's)
+        plant_prescribed = scaled_prescribed_gains(plant_prescribed, scenario.get("ground.prescribed_gains_scale"),
+                                                   scenario.source)
+    limb = AddLimbPlant(builder, description, time_step=dt, prescribed=plant_prescribed,
                         before_finalize=before_finalize, coupled_reference=model.coupled_reference)
     if contact:  # the shoe's PD-held springs are actuated joints of the shoe's model instance, not prescribed ones
         limb = dataclasses.replace(limb, prescribed=tuple(c for c in limb.prescribed
@@ -291,7 +370,7 @@ def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
         base_times, baseline = times[[0, -1]], np.vstack([a0, a0])  # Navacchia 2019: a_m(t0) throughout
     else:
         base_times, baseline = baseline_activations(paths, arrays, q_ref, v_ref, tau_id, vi, times, lo, hi,
-                                                    elastic=tendon == "elastic")
+                                                    elastic=tendon == "elastic", knee=knee, limb=limb)
         a0 = baseline[0]
     geom = paths.evaluate(q_ref[0], v_ref[0])  # (the baseline loop moved the paths' configuration)
     fiber0 = initial_fiber_length(a0, geom.length, arrays) if tendon == "elastic" else None
@@ -324,9 +403,13 @@ def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
         reserve_port = controller.GetOutputPort("reserve_moment")
     elif kind == "emg_trim":
         controller, excitation_port, moment_port, force_port = _emg_trim(
-            builder, scenario, muscles, paths, plant, times, q_ref, v_ref, model, len(tracked))
+            builder, scenario, muscles, paths, limb, times, q_ref, v_ref, model, len(tracked))
         reserve_port = moment_port
         generalized.append(controller.GetOutputPort("generalized_force"))
+    elif kind == "force_driven":
+        controller, excitation_port, force_port, moment_port, reserve_port = _force_driven(
+            builder, scenario, muscles, paths, limb, model, times, q_ref, v_ref, tau_id, vi)
+        generalized = [controller.GetOutputPort("generalized_force")]  # in place of the muscles' own force
     else:
         controller = builder.AddSystem(PredefinedPidController(
             nq=nq, nv=nv, q_index=qi[0], gains=gains[tracked[0]], W_column=W[:, 0], time_step=dt,
@@ -338,7 +421,8 @@ def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
         zeros = builder.AddSystem(ConstantVectorSource(np.zeros(len(tracked))))
         zeros.set_name("no_joint_moment_command")
         moment_port = reserve_port = zeros.get_output_port()
-    if kind != "emg_trim":
+    activation_port = excitation_port if kind == "force_driven" else muscles.GetOutputPort("activation")
+    if kind not in ("emg_trim", "force_driven"):
         force_port = muscles.GetOutputPort("tendon_force")
         excitation_port = controller.GetOutputPort("excitation")
         builder.Connect(state_port, controller.GetInputPort("plant_state"))
@@ -377,6 +461,10 @@ def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
         builder.Connect(springs.get_output_port(), plant.get_desired_state_input_port(shoe_instance))
         reporter = AddGroundReactionReporter(builder, plant, ground, shoe_ids)
         ground_ports = {name: reporter.GetOutputPort(f"grf_{name}") for name in reporter.plates + ["total"]}
+        if scenario.choice("ground.prescribed_feedforward", ("none", "inverse_dynamics")) == "inverse_dynamics":
+            ff_table = prescribed_feedforward(plant, limb.model_instance, tau_id, model.prescribed)
+            ff = _vector_source(builder, times, ff_table, "prescribed_feedforward")
+            builder.Connect(ff.get_output_port(), plant.get_actuation_input_port(limb.model_instance))
     else:
         applied = builder.AddSystem(AppliedGroundForce(plant, grf_body))
         builder.Connect(grf.get_output_port(), applied.GetInputPort("grf"))
@@ -387,7 +475,7 @@ def MakeLimbDiagram(scenario: Scenario) -> LimbDiagram:
     log_period = scenario.number("simulation.log_period", positive=True)
     loggers = {
         "state": LogVectorOutput(state_port, builder, log_period),
-        "activation": LogVectorOutput(muscles.GetOutputPort("activation"), builder, log_period),
+        "activation": LogVectorOutput(activation_port, builder, log_period),
         "tendon_force": LogVectorOutput(force_port, builder, log_period),
         "norm_fiber_length": LogVectorOutput(muscles.GetOutputPort("norm_fiber_length"), builder, log_period),
         "excitation": LogVectorOutput(excitation_port, builder, log_period),

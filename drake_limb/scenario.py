@@ -35,7 +35,7 @@ DEFAULTS = {
                    # strategy B (kind: emg_trim)
                    "emg": {"file": None, "map": None, "time_offset": 0.0},
                    "trim": {"stiffness": 1.0e8, "damping": 1.0e6},
-                   # strategy D (kind: emg_assisted_so)
+                   # strategy D (kind: emg_assisted_so; force_driven also uses prescribe_gains)
                    "so": {"bound_width": 0.1, "reserve_weight": 1.0e3}},
     "muscles": {"activation_time_constant": 0.010, "deactivation_time_constant": 0.040, "tendon": "rigid"},
     "simulation": {"time_step": 1e-3, "log_period": 5e-3, "divergence_deg": 20.0, "settle_s": 0.0},
@@ -45,8 +45,10 @@ DEFAULTS = {
     "knee": {"prestrain_change": {}},
     # ground reaction: "applied" (the measured GRF on trial.grf_body, strategy A's default) or "contact" (predicted
     # by shoe-floor contact: drake_limb/contact/shoe.py; shoe file, force plates and floor)
+    # contact mode only: prescribed_gains_scale {coordinate: factor} on the model's prescribed PD gains;
+    # prescribed_feedforward "none" | "inverse_dynamics" (the prescribed coordinates' ID moments fed forward)
     "ground": {"mode": "applied", "shoe": None, "plates": [], "floor": None, "friction": 0.8,
-               "start_tolerance": 0.01},
+               "start_tolerance": 0.01, "prescribed_gains_scale": {}, "prescribed_feedforward": "none"},
     "validation": {"muscle_forces": None, "emg": None, "emg_map": None, "emg_time_offset": 0.0,
                    "knee_forces": None, "knee_forces_trial": None},
 }
@@ -152,7 +154,7 @@ def scenario_from_dict(spec: dict, base: Path, source: str = "<scenario>") -> Sc
         raise InputError("controller.reserve_limit must be >= 0 [N m]", source)
     s.number("muscles.activation_time_constant", positive=True)
     s.number("muscles.deactivation_time_constant", positive=True)
-    s.choice("controller.kind", ("pid_recruitment", "predefined_pid", "emg_trim", "emg_assisted_so"))
+    s.choice("controller.kind", ("pid_recruitment", "predefined_pid", "emg_trim", "emg_assisted_so", "force_driven"))
     if s.get("controller.kind") == "emg_trim":
         s.path("controller.emg.file")
         for f in ("controller.trim.stiffness", "controller.trim.damping"):
@@ -171,6 +173,9 @@ def scenario_from_dict(spec: dict, base: Path, source: str = "<scenario>") -> Sc
         raise InputError("knee.prestrain_change must map ligament groups to strain changes > -1", source)
     if s.choice("ground.mode", ("applied", "contact")) == "contact":
         s.path("ground.shoe")  # the shoe file and the plates are checked where they are loaded (contact/shoe.py)
+        s.choice("ground.prescribed_feedforward", ("none", "inverse_dynamics"))
+        if not isinstance(s.get("ground.prescribed_gains_scale"), dict):
+            raise InputError("ground.prescribed_gains_scale must map prescribed coordinates to factors > 0", source)
     if not isinstance(s.get("trial.hold"), list):
         raise InputError("trial.hold must be a list of coordinates", source)
     s.choice("muscles.tendon", ("rigid", "elastic"))
@@ -179,7 +184,7 @@ def scenario_from_dict(spec: dict, base: Path, source: str = "<scenario>") -> Sc
     s.choice("controller.feedforward", ("inverse_dynamics", "none"))
     s.choice("controller.baseline", ("initial_hold", "static_optimization"))
     gains = s.get("controller.gains")
-    if s.get("controller.kind") in ("emg_trim", "emg_assisted_so") and gains == {}:
+    if s.get("controller.kind") in ("emg_trim", "emg_assisted_so", "force_driven") and gains == {}:
         gains = {"(none)": [0, 0, 0]}  # strategy B has no joint PID
     if not isinstance(gains, dict) or not gains:
         raise InputError("controller.gains must map each tracked coordinate to [kp, ki, kd]", source)

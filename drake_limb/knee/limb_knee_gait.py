@@ -114,11 +114,12 @@ class PatellaMomentArms(LeafSystem):
 # the free coordinates' start
 # ---------------------------------------------------------------------------------------------------------------
 
-def settled_secondary(knee, prescribed: dict, frame: dict, *, settle_s: float = 0.25, time_step: float = 1e-3,
-                      quadriceps_load_N: float = 100.0, tibial_load_N: float = 300.0) -> dict:
+def settled_secondary(knee, prescribed: dict, frame: dict, *, settle_s: float = 0.25, max_settle_s: float = 1.0,
+                      time_step: float = 1e-3, quadriceps_load_N: float = 100.0, tibial_load_N: float = 300.0) -> dict:
     """The knee's secondary coordinates at static equilibrium in the limb posed at ``frame`` (coordinate → value,
     incl. the flexion): ``MakeHangingLimbKneeRig`` with no raise, the flexion held, every ``prescribed``
-    coordinate (→ (kp, kd)) held, the patella started on its track φ(θ0), ``settle_s`` of simulation. Returns
+    coordinate (→ (kp, kd)) held, the patella started on its track φ(θ0), ``settle_s`` of simulation, extended by
+    ``settle_s`` at a time up to ``max_settle_s`` while the secondary speeds exceed 0.05 (m or rad)/s. Returns
     secondary coordinate → value. Raises ``InputError`` if the settle does not come to rest."""
     from drake_limb.knee.limb_knee_rig import MakeHangingLimbKneeRig, simulate
 
@@ -134,12 +135,21 @@ def settled_secondary(knee, prescribed: dict, frame: dict, *, settle_s: float = 
     sim, _ = simulate(rig)
     plant = rig.plant
     ctx = plant.GetMyContextFromRoot(sim.get_context())
-    q, v = plant.GetPositions(ctx), plant.GetVelocities(ctx)
     names = knee.secondary_coordinates
-    speed = max(abs(v[rig.limb.v_index(c)]) for c in names)
+
+    def state():
+        q, v = plant.GetPositions(ctx), plant.GetVelocities(ctx)
+        return q, max(abs(v[rig.limb.v_index(c)]) for c in names)
+
+    q, speed = state()
+    elapsed = settle_s
+    while np.all(np.isfinite(q)) and speed > 0.05 and elapsed < max_settle_s - 1e-9:  # flexed poses settle slower
+        sim.AdvanceTo(sim.get_context().get_time() + settle_s)  # (the rig's references are held constant)
+        elapsed += settle_s
+        q, speed = state()
     if not np.all(np.isfinite(q)) or speed > 0.05:
         raise InputError(f"contact knee: the secondary coordinates did not settle at the first frame (knee angle "
-                         f"{np.degrees(theta0):.1f} deg) in {settle_s} s (max speed {speed:.3g}); likely cause: "
+                         f"{np.degrees(theta0):.1f} deg) in {elapsed:.2f} s (max speed {speed:.3g}); likely cause: "
                          "the registration or the ligament slack lengths")
     return {c: float(q[rig.q_index(c)]) for c in names}
 
@@ -163,16 +173,22 @@ def knee_moment_arms(knee, limb, R: np.ndarray, q: np.ndarray) -> np.ndarray:
     return effective_moment_arms(R, float(q[fq]), fv, pf_v, knee.patella_track)
 
 
-def on_patella_track(knee, limb, q: np.ndarray) -> np.ndarray:
-    """Positions q with the patella coordinates on the controller's track φ(θ) at q's knee angle (q unchanged
-    without a contact knee or track): the configuration the controller's moment arms assume (used for the
-    time-varying recruitment baseline along the reference, whose free knee coordinates are not tracked)."""
+def on_patella_track(knee, limb, q_ref: np.ndarray, v_ref: np.ndarray):
+    """Reference rows (T, nq), (T, nv) with a contact knee's patella on the controller's track φ(θ) from its first
+    row: q_pf(t) = q_pf(t0) + φ(θ(t)) − φ(θ(t0)), speeds φ'(θ) θ̇. The first row stays the plant's (settled) start,
+    and later rows are the configuration the controller's moment arms assume — the free patella is not tracked,
+    so without this a path ending on it (the quadriceps) would keep its first-frame length along the reference.
+    Returned unchanged without a contact knee or track."""
     if knee is None or knee.patella_track is None:
-        return q
+        return q_ref, v_ref
     track = knee.patella_track
-    q = np.array(q, dtype=float, copy=True)
-    q[[limb.q_index(c) for c in track.coordinates]] = track(float(q[limb.q_index(knee.flexion_coordinate)]))
-    return q
+    theta = q_ref[:, limb.q_index(knee.flexion_coordinate)]
+    theta_dot = v_ref[:, limb.v_index(knee.flexion_coordinate)]
+    q, v = np.array(q_ref, dtype=float, copy=True), np.array(v_ref, dtype=float, copy=True)
+    pf_q = [limb.q_index(c) for c in track.coordinates]
+    q[:, pf_q] = q_ref[0, pf_q] + track(theta) - track(theta[0])
+    v[:, [limb.v_index(c) for c in track.coordinates]] = track.slope(theta) * theta_dot[:, None]
+    return q, v
 
 
 def AddKneeMomentArms(builder, knee, limb, moment_arms_port, state_port):

@@ -6,7 +6,9 @@ trial's kinematics, and the activations minimizing Σ a² with Rᵀ(F_active ⊙
 [EMG − w, EMG + w] ∩ [0.02, 1] for muscles with EMG (w = ``controller.so.bound_width``, 0.1) and [0.02, 1]
 otherwise, with heavily weighted reserves r (``drake_limb.optimization.static_optimization``). The result is a
 ``SimulationLog`` whose motion is the trial's, so it is written, summarized and compared like a simulation.
-Step 2 (the forces driving the contact knee) needs the contact knee in this limb.
+The per-frame maths is ``drake_limb.controllers.force_table.emg_assisted_forces``; step 2 (the forces driving the
+contact knee with flexion prescribed, controller kind ``force_driven``) is wired in ``drake_limb.diagrams``
+(diagrams/gait_ps_ss1_contact_d.yaml).
 """
 
 from __future__ import annotations
@@ -17,9 +19,9 @@ import numpy as np
 
 from drake_limb.diagrams import load_model_and_trial
 from drake_limb.emg.muscle_signals import emg_excitations
-from drake_limb.muscles.contraction import MuscleArrays, rigid_tendon_force, rigid_tendon_state
+from drake_limb.controllers.force_table import emg_assisted_forces
+from drake_limb.muscles.contraction import MuscleArrays
 from drake_limb.muscles.paths import MusclePaths
-from drake_limb.optimization.static_optimization import emg_bounds, static_optimization
 from drake_limb.plant.inverse_dynamics import inverse_dynamics, plant_positions, plant_velocities
 from drake_limb.plant.limb_plant import AddLimbPlant
 from drake_limb.scenario import Scenario
@@ -41,31 +43,23 @@ def run_emg_assisted_so(scenario: Scenario) -> SimulationLog:
     tau = inverse_dynamics(limb, trial, times, scenario.get("trial.grf_body"))
     tracked = model.tracked_coordinates
     vi = [limb.v_index(c) for c in tracked]
-    R, Fa, Fp, norm_l = [], [], [], []
-    for qk, vk in zip(q, v):
-        geom = paths.evaluate(qk, vk)
-        state = rigid_tendon_state(geom.length, geom.lengthening_speed, arrays)
-        f = rigid_tendon_force(0.0, state, arrays)
-        R.append(geom.moment_arms[:, vi])
-        Fa.append(f.active_per_activation)
-        Fp.append(f.passive)
-        norm_l.append(state.norm_fiber_length)
     names = [m.name for m in description.muscles]
-    lower, upper = 0.02, 1.0
+    u = None
     if scenario.get("controller.emg.file") is not None:
         u = emg_excitations(times, names, scenario.path("controller.emg.file"), scenario.get("controller.emg.map"),
                             time_offset=scenario.number("controller.emg.time_offset"))
-        lower, upper = emg_bounds(u, width=scenario.number("controller.so.bound_width"), muscles=names)
-    so = static_optimization(np.array(R), np.array(Fa), np.array(Fp), tau[:, vi], lower, upper,
-                             reserve_weight=scenario.number("controller.so.reserve_weight", positive=True),
-                             time=times, muscles=names, coordinates=tracked)
+    d = emg_assisted_forces(paths, arrays, q, v, tau[:, vi], vi, excitations=u,
+                            bound_width=scenario.number("controller.so.bound_width"),
+                            reserve_weight=scenario.number("controller.so.reserve_weight", positive=True),
+                            time=times, muscles=names, coordinates=tracked)
+    so = d.result
     coords = limb.coordinates
     pv = [limb.v_index(c) for c in limb.prescribed]
     return SimulationLog(
         scenario=scenario.name, time=times, coordinates=coords,
         q=np.stack([q[:, limb.q_index(c)] for c in coords], axis=1), q_reference=trial.q(times),
         plant_state=np.hstack([q, v]), tracked=tracked, muscles=names, activation=so.activations,
-        excitation=so.activations, tendon_force=so.muscle_forces, norm_fiber_length=np.array(norm_l),
+        excitation=so.activations, tendon_force=so.muscle_forces, norm_fiber_length=d.norm_fiber_length,
         moment_command=tau[:, vi], reserve_moment=so.reserves, prescribed=list(limb.prescribed),
         prescribed_actuation=tau[:, pv], grf=trial.grf_at(times), pcsa=model.pcsa(),
         body_weight=model.mass * 9.80665, wall_time=wall.perf_counter() - start_wall,

@@ -69,5 +69,9 @@ def run_report(summary: dict, images: list[str]) -> str:
                   f"Free moment RMSE in stance {_f(grf['free_moment_rmse_Nm_stance'], 2)} N m; CoP path error "
                   f"(both loads > {cop.get('load_threshold_BW', 0.1):.1f} BW) RMS {_f(1e3 * cop['rms'], 1) if cop else '–'}"
                   f" mm, max {_f(1e3 * cop['max'], 1) if cop else '–'} mm.", ""]
+        dev = s.get("prescribed_deviation_deg_or_mm") or {}
+        if dev:
+            parts += ["Prescribed coordinates vs the trial (max; deg, mm for translations): "
+                      + ", ".join(f"{c} {_f(v['max'], 1)}" for c, v in dev.items()) + ".", ""]
     parts += ["## Plots", ""] + [f"![{Path(p).stem}]({p})" for p in images] + [""]
     return "\n".join(parts)

@@ -47,6 +47,16 @@ def _ground_reaction(log: SimulationLog, summary: dict, series: dict, plots: lis
 
     summary["ground_reaction_vs_measured"] = comparison = compare_ground_reaction(
         log.time, log.ground["total"], log.grf, log.body_weight)
+    # With the GRF predicted the prescribed coordinates may be softened (ground.prescribed_gains_scale): how far
+    # each strays from the trial [deg, or mm for translations], RMS and max over the window.
+    deviation = {}
+    for c in log.prescribed:
+        if c in log.coordinates:
+            i = log.coordinates.index(c)
+            e = log.q[:, i] - log.q_reference[:, i]
+            scale = 1e3 if c.endswith(("_tx", "_ty", "_tz")) else np.degrees(1.0)
+            deviation[c] = {"rms": float(scale * np.sqrt(np.mean(e ** 2))), "max": float(scale * np.max(np.abs(e)))}
+    summary["prescribed_deviation_deg_or_mm"] = deviation
     columns = ["force_vx", "force_vy", "force_vz", "force_px", "force_py", "force_pz", "torque_x", "torque_y",
                "torque_z"]
     for plate, rows in log.ground.items():

@@ -163,3 +163,120 @@ def test_short_gait_run_predicts_the_heel_strike_load(tmp_path):
     assert total[-1, 1] > 0.5 * log.body_weight                    # loaded by mid-loading response
     calcn_x = np.nanmean(log.grf[-5:, 3])
     assert abs(total[-1, 3] - calcn_x) < 0.05                       # CoP within 5 cm of the measured one
+
+
+def test_prescribed_gains_scale_scales_kp_and_kd_and_refuses_bad_entries():
+    from drake_limb.diagrams import scaled_prescribed_gains
+
+    gains = {"pelvis_ty": (2.0e6, 2.0e4), "hip_rotation_r": (2.0e4, 2.0e2)}
+    out = scaled_prescribed_gains(gains, {"pelvis_ty": 0.01}, "s.yaml")
+    assert out == {"pelvis_ty": (2.0e4, 2.0e2), "hip_rotation_r": (2.0e4, 2.0e2)}
+    assert scaled_prescribed_gains(gains, {}, "s.yaml") == gains
+    with pytest.raises(InputError, match=r"\['knee_angle_r'\] are not prescribed coordinates") as err:
+        scaled_prescribed_gains(gains, {"knee_angle_r": 0.1}, "s.yaml")
+    assert "s.yaml" in str(err.value)
+    with pytest.raises(InputError, match="factors must be numbers > 0"):
+        scaled_prescribed_gains(gains, {"pelvis_ty": 0.0}, "s.yaml")
+
+
+def test_prescribed_feedforward_adds_to_drakes_pd_actuator():
+    """The ID columns go to the instance's actuators in actuator order, and Drake's PD actuator adds the actuation
+    input to its PD law (the net actuation after a step is the PD law at the new state plus the feed-forward)."""
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.multibody.tree import PdControllerGains, RevoluteJoint, SpatialInertia, UnitInertia
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from drake_limb.diagrams import prescribed_feedforward
+
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001), builder)
+    a = plant.AddModelInstance("a")
+    inertia = SpatialInertia(1.0, np.zeros(3), UnitInertia.SolidSphere(0.1))
+    b1, b2 = plant.AddRigidBody("b1", a, inertia), plant.AddRigidBody("b2", a, inertia)
+    j1 = plant.AddJoint(RevoluteJoint("j1", plant.world_frame(), b1.body_frame(), [0.0, 0.0, 1.0]))
+    j2 = plant.AddJoint(RevoluteJoint("j2", b1.body_frame(), b2.body_frame(), [0.0, 0.0, 1.0]))
+    for j in (j2, j1):  # actuators in the reverse order of the velocities
+        plant.AddJointActuator(f"{j.name()}_pd", j).set_controller_gains(PdControllerGains(p=100.0, d=1.0))
+    plant.Finalize()
+    tau_id = np.array([[3.0, -7.0]])  # (1, nv): j1, j2
+    ff = prescribed_feedforward(plant, a, tau_id)
+    assert np.allclose(ff, [[-7.0, 3.0]])
+    assert np.allclose(prescribed_feedforward(plant, a, tau_id, ["j1"]), [[0.0, 3.0]])
+    builder.Connect(builder.AddSystem(ConstantVectorSource(np.zeros(4))).get_output_port(),
+                    plant.get_desired_state_input_port(a))
+    builder.Connect(builder.AddSystem(ConstantVectorSource(ff[0])).get_output_port(),
+                    plant.get_actuation_input_port(a))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(0.001)  # (the net actuation is the one of the last discrete step)
+    ctx = plant.GetMyContextFromRoot(simulator.get_context())
+    u = plant.get_net_actuation_output_port(a).Eval(ctx)
+    q, v = plant.GetPositions(ctx), plant.GetVelocities(ctx)
+    kp_kd = np.array([100.0 * q[1] + 1.0 * v[1], 100.0 * q[0] + 1.0 * v[0]])  # actuator order: j2, j1
+    assert np.allclose(u, ff[0] - kp_kd, atol=1e-6)  # u = −K_p q − K_d v + u_ff (desired state 0)
+    assert not np.allclose(u, -kp_kd, atol=0.1)         # (the feed-forward is not dropped)
+
+
+def test_ps_shoe_covers_the_measured_cop_path_in_the_foot_frame():
+    """PS's shoe (models/shoes/gc5_ps_left.yaml) against the trial: the measured CoP (loads > 0.3 BW), expressed in
+    calcn_l through the IK kinematics, lies on the sole outline and its lateral mean is within 10 mm of the soles'
+    centre line; the midline between PS's medial and lateral midfoot markers is within 5 mm of the metatarsal
+    segment's centre."""
+    from drake_limb.contact.shoe import load_shoe
+    from drake_limb.diagrams import load_model_and_trial
+    from drake_limb.kinematics.trc import read_trc
+    from drake_limb.plant.inverse_dynamics import plant_positions
+    from drake_limb.plant.limb_plant import AddLimbPlant
+    from drake_limb.scenario import load_scenario
+
+    scenario = load_scenario(ROOT / "diagrams/gait_ps_ss1_shoe.yaml")
+    shoe = load_shoe(scenario.path("ground.shoe"))
+    model, trial = load_model_and_trial(scenario)
+    limb = AddLimbPlant(None, model.description, time_step=0.0, prescribed=model.prescribed,
+                        coupled_reference=model.coupled_reference)
+    plant, ctx = limb.plant, limb.plant.CreateDefaultContext()
+    markers = read_trc(scenario.path("trial.coordinates").parents[1] / "trc/PS_ngait_og_ss1.trc",
+                       ["LMidfootMedial", "LMidfootLateral"])
+    t = markers.time[(markers.time >= trial.start) & (markers.time <= trial.end)]
+    q, grf = plant_positions(limb, trial, trial.q(t)), trial.grf_at(t)
+    calcn = plant.GetBodyByName("calcn")
+    cop, mid = [], []
+    for k in range(len(t)):
+        plant.SetPositions(ctx, q[k])
+        X_CW = calcn.EvalPoseInWorld(ctx).inverse()
+        if grf[k, 1] > 0.3 * model.mass * G:
+            cop.append(X_CW.multiply(grf[k, 3:6]))
+            i = int(np.argmin(abs(markers.time - t[k])))
+            mid.append(0.5 * (X_CW.multiply(markers.positions[i, 0]) + X_CW.multiply(markers.positions[i, 1])))
+    cop, mid = np.array(cop), np.nanmean(np.array(mid), axis=0)
+    heel, meta = shoe.segment("heel"), shoe.segment("metatarsals")
+    back, front = heel.center[0] - 0.5 * heel.size[0], 0.2765   # the toe segment's tip in calcn (toes x + MTP)
+    assert np.all((cop[:, 0] > back) & (cop[:, 0] < front))
+    half = 0.5 * min(heel.size[2], meta.size[2])
+    assert np.all(np.abs(cop[:, 2] - 0.5 * (heel.center[2] + meta.center[2])) < half)
+    assert abs(cop[:, 2].mean() - 0.5 * (heel.center[2] + meta.center[2])) < 0.010
+    assert abs(mid[2] - meta.center[2]) < 0.005
+
+
+@pytest.mark.parametrize("field, value, message", [
+    ("ground.prescribed_feedforward", "measured", r"ground.prescribed_feedforward must be one of"),
+    ("ground.prescribed_gains_scale", [0.1], r"ground.prescribed_gains_scale must map prescribed coordinates"),
+])
+def test_bad_ground_compliance_fields_are_refused(tmp_path, field, value, message):
+    from drake_limb.scenario import load_scenario
+
+    path = _shoe_scenario(tmp_path, **{field: value})
+    with pytest.raises(InputError, match=message) as err:
+        load_scenario(path)
+    assert str(path) in str(err.value)
+
+
+def test_unknown_coordinate_in_the_gains_scale_is_refused_when_building(tmp_path):
+    from drake_limb.diagrams import MakeLimbDiagram
+    from drake_limb.scenario import load_scenario
+
+    path = _shoe_scenario(tmp_path, **{"ground.prescribed_gains_scale": {"knee_angle_r": 0.1}})
+    with pytest.raises(InputError, match=r"\['knee_angle_r'\] are not prescribed coordinates"):
+        MakeLimbDiagram(load_scenario(path))

@@ -120,20 +120,28 @@ def test_settled_secondary_at_the_first_frame(limb):
     assert abs(s["knee_ty_l"] - ck.registration_pose["knee_ty_l"]) < 0.005
 
 
-def test_on_patella_track_sets_only_the_patella(limb, plant_paths):
+def test_on_patella_track_moves_only_the_patella_from_its_first_row(limb, plant_paths):
     from drake_limb.knee.limb_knee_gait import on_patella_track
 
     model, ck = limb
     lp, _ = plant_paths
-    q = lp.plant.GetDefaultPositions().copy()
-    q[lp.q_index("knee_angle_l")] = np.radians(55.0)
-    out = on_patella_track(ck, lp, q)
-    pf = [lp.q_index(c) for c in ck.patella_track.coordinates]
-    np.testing.assert_allclose(out[pf], ck.patella_track(np.radians(55.0)))
-    rest = np.setdiff1d(np.arange(len(q)), pf)
-    np.testing.assert_array_equal(out[rest], q[rest])
-    assert not np.allclose(out[pf], q[pf])  # the track at 55 deg is not the registration (0 deg) pose
-    assert on_patella_track(None, lp, q) is q
+    q0 = lp.plant.GetDefaultPositions().copy()
+    q = np.tile(q0, (3, 1))
+    v = np.zeros((3, lp.plant.num_velocities()))
+    fq, fv = lp.q_index("knee_angle_l"), lp.v_index("knee_angle_l")
+    q[:, fq] = np.radians([0.0, 30.0, 55.0])
+    v[:, fv] = 2.0
+    out_q, out_v = on_patella_track(ck, lp, q, v)
+    track = ck.patella_track
+    pf = [lp.q_index(c) for c in track.coordinates]
+    pv = [lp.v_index(c) for c in track.coordinates]
+    np.testing.assert_allclose(out_q[0], q[0], rtol=0, atol=1e-12)  # the first row is the plant's start
+    np.testing.assert_allclose(out_q[2, pf], q0[pf] + track(np.radians(55.0)) - track(0.0))
+    np.testing.assert_allclose(out_v[1, pv], 2.0 * track.slope(np.radians([30.0]))[0])
+    rest = np.setdiff1d(np.arange(q.shape[1]), pf)
+    np.testing.assert_array_equal(out_q[:, rest], q[:, rest])
+    assert not np.allclose(out_q[2, pf], q[2, pf])  # the track at 55 deg is not the 0 deg pose
+    assert on_patella_track(None, lp, q, v) == (q, v)
 
 
 def test_tibial_axis_decomposition_of_known_forces(limb):

@@ -1,0 +1,102 @@
+"""Strategy D: per-frame EMG-assisted static optimization, and the muscle-force-driven mode it feeds (METHODS §5;
+"EMG-Assisted Muscle Force Driven Finite Element Model of the Knee Joint…", Sci Rep 2020).
+
+Step 1, ``emg_assisted_forces``: at every frame of the trial, moment arms R and rigid-tendon forces from the muscle
+paths at the trial's kinematics, and the activations
+
+    minimize Σ a_m²   subject to   Rᵀ (F_active ⊙ a + F_passive) + r = τ_ID,
+    a_m ∈ [EMG_m − w, EMG_m + w] ∩ [0.02, 1] (muscles with EMG),  [0.02, 1] otherwise   (w = 0.1)
+
+(``drake_limb.optimization.static_optimization``; r: heavily weighted reserves). Muscle force F = F_active ⊙ a +
+F_passive.
+
+Step 2, ``MuscleForceTable``: those forces F(t) drive the plant along the muscles' real paths,
+
+    τ = Σ_m r_m(q) F_m(t),   r = −∂l_MT/∂q   (the ``MuscleSystem``'s ``moment_arms`` at the plant's state),
+
+while the knee flexion (and hip and ankle) follow the trial through PD actuators and the other knee DOFs are free,
+held by contact and ligaments (the paper's muscle-force-driven knee). On the contact knee the quadriceps end on
+the free patella: their force reaches the tibia through the patellar tendon bundles, as in the paper's FE knee.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.systems.framework import BasicVector, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_limb.muscles.contraction import MuscleArrays, rigid_tendon_force, rigid_tendon_state
+from drake_limb.optimization.static_optimization import (A_MAX, A_MIN, EMG_BOUND_WIDTH, StaticOptimizationResult,
+                                                         emg_bounds, static_optimization)
+
+
+@dataclass(frozen=True)
+class EmgAssistedForces:
+    """Per frame (T rows): ``activations`` and ``muscle_forces`` [N] (T, n), ``norm_fiber_length`` (T, n),
+    ``result`` (the static optimization: reserves, residuals, success per frame)."""
+
+    activations: np.ndarray
+    muscle_forces: np.ndarray
+    norm_fiber_length: np.ndarray
+    result: StaticOptimizationResult
+
+
+def emg_assisted_forces(paths, arrays: MuscleArrays, q: np.ndarray, v: np.ndarray, tau: np.ndarray, v_indices,
+                        *, excitations: np.ndarray | None = None, bound_width: float = EMG_BOUND_WIDTH,
+                        reserve_weight: float = 1.0e3, moment_arms=None, time=None, muscles=None,
+                        coordinates=None) -> EmgAssistedForces:
+    """Step 1 (module docstring) along rows q, v (T, nq), (T, nv) of plant positions/velocities with τ_ID (T, k)
+    of the coordinates ``v_indices`` (k). ``excitations`` (T, n): the EMG envelopes, NaN columns for muscles
+    without EMG (None: [0.02, 1] for all). ``moment_arms(R, q_row) -> R`` (n, nv) replaces the paths' moment arms
+    with the controller's (e.g. a contact knee's through the patella track, ``knee_moment_arms``)."""
+    vi = np.asarray(v_indices, dtype=int)
+    R, Fa, Fp, norm_l = [], [], [], []
+    for qk, vk in zip(q, v):
+        geom = paths.evaluate(qk, vk)
+        state = rigid_tendon_state(geom.length, geom.lengthening_speed, arrays)
+        f = rigid_tendon_force(0.0, state, arrays)
+        Rk = geom.moment_arms if moment_arms is None else moment_arms(geom.moment_arms, qk)
+        R.append(Rk[:, vi])
+        Fa.append(f.active_per_activation)
+        Fp.append(f.passive)
+        norm_l.append(state.norm_fiber_length)
+    lower, upper = A_MIN, A_MAX
+    if excitations is not None:
+        lower, upper = emg_bounds(excitations, width=bound_width, muscles=muscles)
+    so = static_optimization(np.array(R), np.array(Fa), np.array(Fp), tau, lower, upper,
+                             reserve_weight=reserve_weight, time=time, muscles=muscles, coordinates=coordinates)
+    return EmgAssistedForces(activations=so.activations, muscle_forces=so.muscle_forces,
+                             norm_fiber_length=np.array(norm_l), result=so)
+
+
+@TemplateSystem.define("MuscleForceTable_", T_list=(float, AutoDiffXd))
+def MuscleForceTable_(T):
+
+    class Impl(LeafSystem_[T]):
+        """Inputs ``muscle_force`` F (n) [N] (e.g. a TrajectorySource of step 1's forces) and ``moment_arms``
+        (n·nv, row-major, r = −∂l/∂q, the MuscleSystem's). Output ``generalized_force`` τ = Rᵀ F (nv), into the
+        plant's applied generalized force. Scalar-convertible (float, AutoDiffXd)."""
+
+        def _construct(self, *, n: int, nv: int, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._init_args = dict(n=n, nv=nv)
+            self.set_name("muscle_force_table")
+            self._n, self._nv = n, nv
+            self._f = self.DeclareVectorInputPort("muscle_force", n)
+            self._r = self.DeclareVectorInputPort("moment_arms", n * nv)
+            self.DeclareVectorOutputPort("generalized_force", nv, self._calc)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, **other._init_args, converter=converter)
+
+        def _calc(self, context, output: BasicVector):
+            R = self._r.Eval(context).reshape(self._n, self._nv)
+            output.SetFromVector(R.T @ self._f.Eval(context))
+
+    return Impl
+
+
+MuscleForceTable = MuscleForceTable_[None]

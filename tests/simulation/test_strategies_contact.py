@@ -1,0 +1,101 @@
+"""Strategies B and D (muscle-force-driven mode) on PS's contact knee: short real runs (≤ 0.05 s of the trial)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from drake_limb.diagrams import MakeLimbDiagram
+from drake_limb.muscles.paths import MusclePaths
+from drake_limb.scenario import load_scenario
+from drake_limb.simulation.simulate import simulate
+
+ROOT = Path(__file__).resolve().parents[2]
+SHARED = ROOT.parent / "shared/data/grand_challenge_PS_fifth_modenese"
+needs_data = pytest.mark.skipif(not SHARED.exists(), reason="shared Grand Challenge data not beside the repo")
+
+
+def _window(name: str, seconds: float = 0.05):
+    from drake_limb.diagrams import load_model_and_trial
+
+    _, trial = load_model_and_trial(load_scenario(ROOT / "diagrams" / name))
+    return load_scenario(ROOT / "diagrams" / name, {"trial.end": trial.start + seconds})
+
+
+def _knee_forces(log):
+    med, lat = log.knee["medial_force"], log.knee["lateral_force"]
+    return np.linalg.norm(med, axis=1), np.linalg.norm(lat, axis=1)
+
+
+@needs_data
+@pytest.mark.filterwarnings("ignore")
+def test_force_driven_mode_applies_the_table_forces_along_the_real_paths():
+    scenario = _window("gait_ps_ss1_contact_d.yaml")
+    d = MakeLimbDiagram(scenario)
+    log = simulate(scenario, diagram=d)
+    # Knee flexion (and hip, ankle) prescribed by PD: they follow the trial.
+    assert max(log.tracking_rmse_deg().values()) < 1.0, log.tracking_rmse_deg()
+    # The other knee DOFs are free: the tibiofemoral contact carries load in both compartments (early stance).
+    medial, lateral = _knee_forces(log)
+    assert np.all(np.isfinite(medial)) and np.all(np.isfinite(lateral))
+    assert medial[-1] > 50.0 and lateral[-1] > 50.0
+    # The generalized force into the plant is the ligaments' plus Σ r_m(q) F_m(t) with F the static-optimization
+    # table (not the muscles' own Hill force), r from the muscle paths at the plant's current (simulated) state.
+    context = d.diagram.CreateDefaultContext()
+    context.SetTime(log.time[-1])
+    plant = d.limb.plant
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    nq = plant.num_positions()
+    plant.SetPositions(plant_context, log.plant_state[-1, :nq])
+    plant.SetVelocities(plant_context, log.plant_state[-1, nq:])
+    F = d.diagram.GetSubsystemByName("so_muscle_force").get_output_port().Eval(
+        d.diagram.GetSubsystemByName("so_muscle_force").GetMyContextFromRoot(context))
+    np.testing.assert_allclose(F, log.tendon_force[-1], rtol=1e-6, atol=1e-6)  # the logged force is the table's
+    assert F.max() > 100.0  # a real load (the EMG band keeps activations ≥ EMG − 0.1)
+    paths = MusclePaths(plant, d.model.description.muscles, d.limb.coupled_offsets)
+    R = paths.evaluate(log.plant_state[-1, :nq], log.plant_state[-1, nq:]).moment_arms
+    adder = d.diagram.GetSubsystemByName("applied_generalized_forces")
+    total = adder.get_output_port().Eval(adder.GetMyContextFromRoot(context))
+    ligaments = d.diagram.GetSubsystemByName("ligaments")
+    tau_lig = ligaments.GetOutputPort("generalized_force").Eval(ligaments.GetMyContextFromRoot(context))
+    np.testing.assert_allclose(total - tau_lig, R.T @ F, rtol=1e-9, atol=1e-6)
+    # The quadriceps pull on the free patella: their force reaches the patellofemoral DOFs, not the flexion directly.
+    assert np.abs((R.T @ F)[[d.limb.v_index(c) for c in ("pf_tx_l", "pf_ty_l")]]).max() > 10.0
+
+
+@needs_data
+@pytest.mark.filterwarnings("ignore")
+def test_strategy_b_on_the_contact_knee_tracks_with_the_patella_following_its_track():
+    scenario = _window("gait_ps_ss1_contact_b.yaml")
+    d = MakeLimbDiagram(scenario)
+    # The IK reference lengths start at the plant's own start (no trim at t0), and the quadriceps' references
+    # change with the knee angle (with the free patella held at its first-frame pose they would not).
+    context = d.diagram.CreateDefaultContext()
+    plant = d.limb.plant
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositions(plant_context, d.q0)
+    plant.SetVelocities(plant_context, d.v0)
+    trim = d.controller
+    tc = trim.GetMyContextFromRoot(context)
+    n = len(d.model.description.muscles)
+    length = trim.GetInputPort("musculotendon_length").Eval(tc)
+    np.testing.assert_allclose(length, trim.GetInputPort("reference_length").Eval(tc)[:n], atol=1e-9)
+    reference = d.diagram.GetSubsystemByName("ik_musculotendon_lengths").get_output_port()
+    names = [m.name for m in d.model.description.muscles]
+    vaslat = names.index("vaslat_l")
+    src = d.diagram.GetSubsystemByName("ik_musculotendon_lengths")
+    sc = src.GetMyMutableContextFromRoot(context)
+    l0 = reference.Eval(sc)[vaslat]
+    context.SetTime(d.times[-1])
+    l1 = reference.Eval(sc)[vaslat]
+    knee = d.limb.q_index("knee_angle_l")
+    dtheta = d.trial.q([d.times[-1]])[0][d.trial.index("knee_angle_l")] - d.q0[knee]
+    assert abs(dtheta) > np.radians(0.5)
+    assert abs(l1 - l0) > 0.005 * abs(dtheta)  # > 5 mm/rad: a quadriceps moment arm's order (~4 cm)
+    log = simulate(scenario, diagram=d)
+    assert max(log.tracking_rmse_deg().values()) < 2.0, log.tracking_rmse_deg()
+    medial, lateral = _knee_forces(log)
+    assert np.all(np.isfinite(medial)) and np.all(np.isfinite(lateral))
+    assert medial[-1] > 50.0 and lateral[-1] > 50.0
+    # Muscles with EMG are driven by it: some carry force beyond passive (feedforward + trim, no push).
+    assert log.tendon_force.min() >= 0.0 and log.tendon_force.max() > 100.0
