@@ -16,8 +16,12 @@ All four states are advanced by their exact exponential step over Δt with the i
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.systems.framework import BasicVector, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_limb.muscles.activation import excitation_for_activation
 
@@ -27,53 +31,70 @@ def _lag(x, target, dt, tau):
     return target if tau <= 0 else target + (x - target) * np.exp(-dt / tau)
 
 
-class PredefinedPidController(LeafSystem):
-    """Inputs ``plant_state``, ``desired_state`` [q_d, v_d] of the controlled coordinate, ``predefined_activation``
-    A0(t) (n), ``activation`` (n, from the muscles). State [e_d, ∫e_d, N, A]. Outputs ``excitation`` (n),
-    ``target_activation`` (n), ``pid_activation`` (1: A)."""
+@TemplateSystem.define("PredefinedPidController_", T_list=(float, AutoDiffXd), scope=sys.modules[__name__])
+def PredefinedPidController_(T):
 
-    def __init__(self, *, nq: int, nv: int, q_index: int, gains, W_column: np.ndarray, time_step: float, tau_act, tau_deact,
-                 neural_delay: float = 0.020, T_ne: float = 0.030, T_na: float = 0.040, M_fe: float = 1.0,
-                 a_min: float = 0.02):
-        super().__init__()
-        self.set_name("predefined_pid")
-        self._nq, self._qi = nq, int(q_index)
-        self._kp, self._ki, self._kd = (float(g) for g in gains)
-        self._w = np.asarray(W_column, dtype=float)
-        n = len(self._w)
-        self._dt, self._tau_act, self._tau_deact = time_step, tau_act, tau_deact
-        self._tau_nd, self._T_ne, self._T_na, self._M_fe, self._a_min = neural_delay, T_ne, T_na, M_fe, a_min
-        self._x = self.DeclareVectorInputPort("plant_state", nq + nv)
-        self._xd = self.DeclareVectorInputPort("desired_state", 2)
-        self._a0 = self.DeclareVectorInputPort("predefined_activation", n)
-        self._a = self.DeclareVectorInputPort("activation", n)
-        self._state = self.DeclareDiscreteState(4)
-        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
-        self.DeclareVectorOutputPort("excitation", n, self._calc(0))
-        self.DeclareVectorOutputPort("target_activation", n, self._calc(1))
-        self.DeclareVectorOutputPort("pid_activation", 1, self._calc(2))
+    class Impl(LeafSystem_[T]):
+        """Inputs ``plant_state``, ``desired_state`` [q_d, v_d] of the controlled coordinate, ``predefined_activation``
+        A0(t) (n), ``activation`` (n, from the muscles). State [e_d, ∫e_d, N, A]. Outputs ``excitation`` (n),
+        ``target_activation`` (n), ``pid_activation`` (1: A).
 
-    def _error(self, context) -> float:
-        return float(self._xd.Eval(context)[0] - self._x.Eval(context)[self._qi])
+        Scalar-convertible (float, AutoDiffXd); the activation clamp and the τ switch of the inverted activation
+        step give piecewise derivatives."""
 
-    def _update(self, context, discrete_state):
-        e_d, integral, N, A = context.get_discrete_state(self._state).get_value()
-        e = self._error(context)
-        rate = (e - e_d) / self._tau_nd if self._tau_nd > 0 else 0.0
-        u = self._kp * e_d + self._ki * integral + self._kd * rate
-        new = [_lag(e_d, e, self._dt, self._tau_nd), integral + e_d * self._dt,
-               _lag(N, u / self._M_fe, self._dt, self._T_ne), _lag(A, N, self._dt, self._T_na)]
-        discrete_state.get_mutable_vector(self._state).SetFromVector(new)
+        def _construct(self, *, nq: int, nv: int, q_index: int, gains, W_column: np.ndarray, time_step: float,
+                       tau_act, tau_deact, neural_delay: float = 0.020, T_ne: float = 0.030, T_na: float = 0.040,
+                       M_fe: float = 1.0, a_min: float = 0.02, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._init_args = dict(nq=nq, nv=nv, q_index=q_index, gains=gains, W_column=W_column, time_step=time_step,
+                                   tau_act=tau_act, tau_deact=tau_deact, neural_delay=neural_delay, T_ne=T_ne,
+                                   T_na=T_na, M_fe=M_fe, a_min=a_min)
+            self.set_name("predefined_pid")
+            self._nq, self._qi = nq, int(q_index)
+            self._kp, self._ki, self._kd = (float(g) for g in gains)
+            self._w = np.asarray(W_column, dtype=float)
+            n = len(self._w)
+            self._dt, self._tau_act, self._tau_deact = time_step, tau_act, tau_deact
+            self._tau_nd, self._T_ne, self._T_na, self._M_fe, self._a_min = neural_delay, T_ne, T_na, M_fe, a_min
+            self._x = self.DeclareVectorInputPort("plant_state", nq + nv)
+            self._xd = self.DeclareVectorInputPort("desired_state", 2)
+            self._a0 = self.DeclareVectorInputPort("predefined_activation", n)
+            self._a = self.DeclareVectorInputPort("activation", n)
+            self._state = self.DeclareDiscreteState(4)
+            self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
+            self.DeclareVectorOutputPort("excitation", n, self._calc(0))
+            self.DeclareVectorOutputPort("target_activation", n, self._calc(1))
+            self.DeclareVectorOutputPort("pid_activation", 1, self._calc(2))
 
-    def _calc(self, which: int):
-        def calc(context, output: BasicVector):
-            A = context.get_discrete_state(self._state).get_value()[3]
-            target = np.clip(self._a0.Eval(context) + self._w * A, self._a_min, 1.0)
-            if which == 0:
-                output.SetFromVector(excitation_for_activation(target, self._a.Eval(context), self._dt,
-                                                               self._tau_act, self._tau_deact, check=False))
-            elif which == 1:
-                output.SetFromVector(target)
-            else:
-                output.SetFromVector([A])
-        return calc
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, **other._init_args, converter=converter)
+
+        def _error(self, context):
+            return self._xd.Eval(context)[0] - self._x.Eval(context)[self._qi]
+
+        def _update(self, context, discrete_state):
+            e_d, integral, N, A = context.get_discrete_state(self._state).CopyToVector()
+            e = self._error(context)
+            rate = (e - e_d) / self._tau_nd if self._tau_nd > 0 else 0.0
+            u = self._kp * e_d + self._ki * integral + self._kd * rate
+            new = [_lag(e_d, e, self._dt, self._tau_nd), integral + e_d * self._dt,
+                   _lag(N, u / self._M_fe, self._dt, self._T_ne), _lag(A, N, self._dt, self._T_na)]
+            discrete_state.get_mutable_vector(self._state).SetFromVector(new)
+
+        def _calc(self, which: int):
+            def calc(context, output: BasicVector):
+                A = context.get_discrete_state(self._state).CopyToVector()[3]
+                target = np.clip(self._a0.Eval(context) + self._w * A, self._a_min, 1.0)
+                if which == 0:
+                    output.SetFromVector(excitation_for_activation(target, self._a.Eval(context), self._dt,
+                                                                   self._tau_act, self._tau_deact, check=False))
+                elif which == 1:
+                    output.SetFromVector(target)
+                else:
+                    output.SetFromVector([A])
+            return calc
+
+    return Impl
+
+
+PredefinedPidController = PredefinedPidController_[None]

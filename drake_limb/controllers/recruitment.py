@@ -7,7 +7,9 @@ s_j raises its positive group and lowers the negative one:
     a_m = a_m(t0) + Σ_j W_mj s_j,   W_mj = ± n_g PCSA_m / Σ_{i∈g} PCSA_i   (PCSA recruitment)
                                     W_mj = ± 1                           (equal recruitment)
 
-clamped to a_min ≤ a_m ≤ a_max (0.02 ≤ a ≤ 1 in the paper). Pure functions, no Drake.
+clamped to a_min ≤ a_m ≤ a_max (0.02 ≤ a ≤ 1 in the paper). Pure functions, no Drake; ``activations_from_drive``
+and ``drive_for_moments`` also take numpy object arrays of AutoDiffXd (the active set then switches on values:
+piecewise derivatives).
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from drake_limb.errors import InputError
+from drake_limb.muscles.autodiff import is_autodiff as _is_object
+from drake_limb.muscles.autodiff import values as _values
 
 
 def recruitment_weights(muscles: Sequence[str], coordinates: Sequence[str],
@@ -66,7 +70,8 @@ def drive_for_moments(tau_desired: np.ndarray, R: np.ndarray, F_active: np.ndarr
     lower = np.broadcast_to(lower, (n,))
     upper = np.broadcast_to(upper, (n,))
     free = np.ones(n, dtype=bool)
-    fixed_a = np.zeros(n)
+    scalar = object if any(_is_object(x) for x in (tau_desired, R, F_active, F_passive, a0, lower, upper)) else float
+    fixed_a = np.zeros(n, dtype=scalar)
     B = R.T * F_active  # (k, n): moment per unit activation
     target = tau_desired - R.T @ F_passive
     eye = np.eye(k)
@@ -76,7 +81,7 @@ def drive_for_moments(tau_desired: np.ndarray, R: np.ndarray, F_active: np.ndarr
         A = Bf @ W
         rhs = target - Bf @ a0 - (B - Bf) @ fixed_a
         # Square k×k system; the tiny Tikhonov term only matters when a whole group is clamped.
-        s = np.linalg.solve(A.T @ A + 1e-12 * (1.0 + np.abs(A).max() ** 2) * eye, A.T @ rhs)
+        s = _solve(A.T @ A + 1e-12 * (1.0 + np.abs(A).max() ** 2) * eye, A.T @ rhs)
         raw = a0 + W @ s
         violated = free & ((raw <= lower) | (raw >= upper))
         if not violated.any():
@@ -86,6 +91,16 @@ def drive_for_moments(tau_desired: np.ndarray, R: np.ndarray, F_active: np.ndarr
         free &= ~violated
     a = np.where(free, np.minimum(np.maximum(a0 + W @ s, lower), upper), fixed_a)
     return s, a, B @ a + R.T @ F_passive
+
+
+def _solve(A, b):
+    """x = A⁻¹ b for floats, or for AutoDiffXd (object arrays): x₀ = A₀⁻¹ b₀ on the values, then
+    x = x₀ + A₀⁻¹ (b − A x₀) carries the derivative dx = A⁻¹ (db − dA x) exactly (value unchanged)."""
+    if not (_is_object(A) or _is_object(b)):
+        return np.linalg.solve(A, b)
+    A0 = _values(A)
+    x0 = np.linalg.solve(A0, _values(b))
+    return x0 + np.linalg.solve(A0, np.eye(len(x0))) @ (b - A @ x0)
 
 
 def muscle_stress_criterion(forces: np.ndarray, pcsa: np.ndarray) -> np.ndarray:

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from drake_limb.errors import InputError
+from drake_limb.muscles.autodiff import is_autodiff
 from drake_limb.muscles.curves import _arg, _tanh
 
 DEFAULT_TAU_ACT = 0.010
@@ -32,6 +33,11 @@ def _check_positive(**values):
         v = np.asarray(value, dtype=float)
         if not np.all(np.isfinite(v)) or np.any(v <= 0):
             raise InputError(f"{name} must be positive and finite, got {value!r}")
+
+
+def _floats(x):
+    """Float array of ``x``; numpy object arrays (AutoDiffXd entries) pass through unchanged."""
+    return x if is_autodiff(x) else np.asarray(x, dtype=float)
 
 
 def _switched_tau(u, a, tau_act, tau_deact):
@@ -68,11 +74,12 @@ def activation_step(u, a, dt, tau_act=DEFAULT_TAU_ACT, tau_deact=DEFAULT_TAU_DEA
     """Activation after one step of length dt with constant u and τ frozen at its start-of-step value:
 
     a_next = u + (a - u) exp(-dt/τ(u, a))   (exact solution of da/dt = (u - a)/τ for constant τ).
-    ``check=False`` skips the parameter check (hot loops that checked once at construction).
+    ``check=False`` skips the parameter check (hot loops that checked once at construction). u, a: floats or
+    object arrays of AutoDiffXd (the switch of τ on u > a is then piecewise).
     """
     if check:
         _check_positive(tau_act=tau_act, tau_deact=tau_deact, dt=dt)
-    u, a = np.asarray(u, dtype=float), np.asarray(a, dtype=float)
+    u, a = _floats(u), _floats(a)
     return u + (a - u) * np.exp(-dt / _switched_tau(u, a, tau_act, tau_deact))
 
 
@@ -86,7 +93,7 @@ def excitation_for_activation(a_target, a, dt, tau_act=DEFAULT_TAU_ACT, tau_deac
     """
     if check:
         _check_positive(tau_act=tau_act, tau_deact=tau_deact, dt=dt)
-    a_target, a = np.asarray(a_target, dtype=float), np.asarray(a, dtype=float)
+    a_target, a = _floats(a_target), _floats(a)
     z = 0.5 + 1.5 * a
     tau = np.where(a_target > a, tau_act * z, tau_deact / z)
     e = np.exp(-dt / tau)

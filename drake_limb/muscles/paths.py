@@ -13,6 +13,15 @@ a coordinate; their derivative enters the Jacobian) are supported, and so are co
 child body of a hinge-approximated joint (``drake_limb.plant.limb_plant.CoupledOffset``).
 Wrapping surfaces (cylinders, spheres, ellipsoids; OpenSim semantics) are applied by
 ``drake_limb.muscles.wrapping`` to the muscles that have them.
+
+Scalar types: ``evaluate`` takes float q, v (the simulation's hot path, cached) or numpy object arrays of
+``AutoDiffXd`` (for ``ToAutoDiffXd()`` of the systems that own paths). The AutoDiff evaluation runs the same
+kinematics on the plant's ``ToAutoDiffXd()`` copy (``MusclePaths.for_scalar``), so l_MT, ∂l_MT/∂v and l̇_MT carry
+exact derivatives, second derivatives of the path included (∂(∂l_MT/∂v)/∂q). The tabulated moving points and
+coupled-joint corrections are cubic splines s(θ) of one coordinate; AutoDiff gets them through the chain rule,
+s(θ) ≈ s(θ₀) + s'(θ₀)(θ − θ₀) and s'(θ) ≈ s'(θ₀) + s''(θ₀)(θ − θ₀) (value exact, first derivative exact).
+Conditional points switch on the value of their coordinate (piecewise derivative). Wrapping: cylinders only
+(``PathWrapping.apply_autodiff``); a sphere or ellipsoid wrap raises ``NotImplementedError`` in AutoDiff.
 """
 
 from __future__ import annotations
@@ -25,6 +34,16 @@ from scipy.interpolate import CubicSpline
 
 from drake_limb.errors import InputError
 from drake_limb.model.description import Muscle
+from drake_limb.muscles.autodiff import is_autodiff as _is_object
+from drake_limb.muscles.autodiff import values as _values
+
+
+def _spline_chain(table, theta):
+    """Cubic-spline columns and their slope at an AutoDiffXd coordinate θ, by the chain rule at θ₀ = value(θ):
+    s(θ₀) + s'(θ₀)(θ − θ₀), s'(θ₀) + s''(θ₀)(θ − θ₀) (exact value and first derivative)."""
+    t0 = float(_values(theta))
+    dt = theta - t0  # value 0, derivatives of θ
+    return table(t0) + table(t0, 1) * dt, table(t0, 1) + table(t0, 2) * dt
 
 
 @dataclass
@@ -46,7 +65,8 @@ class PathGeometry:
 class BodyPoints:
     """World positions and translational Jacobians (w.r.t. v) of points fixed in bodies — with OpenSim's
     MovingPathPoints and the coupled-joint corrections of ``LimbPlant.coupled_offsets`` — at positions q.
-    Shared by muscle and ligament paths and by marker IK (float only; uses the given plant context)."""
+    Shared by muscle and ligament paths and by marker IK (uses the given plant context; float, or AutoDiffXd on
+    a ``for_plant`` copy over the plant's ``ToAutoDiffXd()``)."""
 
     def __init__(self, plant, points, coupled_offsets: dict | None = None, context=None):
         self._plant = plant
@@ -94,15 +114,32 @@ class BodyPoints:
                                  [(mask, plant.GetBodyByName(c.body).body_frame(), len(c.bodies))
                                   for mask, c in spec["coupled"]]))
 
+    def for_plant(self, plant, context=None) -> "BodyPoints":
+        """The same points on another scalar type's copy of the plant (e.g. ``plant.ToAutoDiffXd()``); the
+        tabulated moving points and coupled corrections are shared."""
+        other = object.__new__(BodyPoints)
+        other.__dict__.update(self.__dict__)
+        other._plant = plant
+        other._context = context if context is not None else plant.CreateDefaultContext()
+        other._world = plant.world_frame()
+        other._frames = [plant.GetBodyByName(b).body_frame() for b in self._body_names]
+        other._tables = [(qi, table, moving, [(mask, plant.GetBodyByName(frame.body().name()).body_frame(), size)
+                                              for mask, frame, size in coupled])
+                         for qi, table, moving, coupled in self._tables]
+        return other
+
     def evaluate(self, q, with_jacobian: bool = True):
-        """World positions (N, 3) and, if asked, translational Jacobians (N, 3, nv) of every path point."""
+        """World positions (N, 3) and, if asked, translational Jacobians (N, 3, nv) of every path point.
+
+        q: floats, or AutoDiffXd (object array) on a ``for_plant(plant.ToAutoDiffXd())`` copy."""
         plant, ctx = self._plant, self._context
         plant.SetPositions(ctx, q)
-        loc = self._loc.copy()
+        ad = _is_object(q)
+        loc = self._loc.astype(object) if ad else self._loc.copy()
         derivs = []  # (q index, point indices, d location/dq in body frame)
         shifts = []  # coupled offsets: (mask, q index, δ_C, dδ_C/dq, child frame)
         for qi, table, moving, coupled in self._tables:
-            value, slope = table(q[qi]), table(q[qi], 1)
+            value, slope = _spline_chain(table, q[qi]) if ad else (table(q[qi]), table(q[qi], 1))
             m = 3 * len(moving)
             if len(moving):
                 loc[moving] = value[:m].reshape(-1, 3)
@@ -111,8 +148,9 @@ class BodyPoints:
                 c = slice(m + 12 * j, m + 12 * (j + 1))
                 shifts.append((mask, qi, value[c], slope[c], frame, size))
         nv = plant.num_velocities()
-        p_W = np.empty((self._n_points, 3))
-        J = np.empty((self._n_points, 3, nv)) if with_jacobian else None
+        dtype = object if ad else float
+        p_W = np.empty((self._n_points, 3), dtype=dtype)
+        J = np.empty((self._n_points, 3, nv), dtype=dtype) if with_jacobian else None
         for frame, idx in zip(self._frames, self._by_body):
             P = loc[idx].T
             p_W[idx] = plant.CalcPointsPositions(ctx, frame, P, self._world).T
@@ -140,8 +178,8 @@ class BodyPoints:
             z = y @ Rc.T + d
             p_true = o + z @ R.T
             if with_jacobian:
-                Jo = plant.CalcJacobianTranslationalVelocity(ctx, JacobianWrtVariable.kV, frame, np.zeros(3),
-                                                             self._world, self._world)
+                Jo = plant.CalcJacobianTranslationalVelocity(ctx, JacobianWrtVariable.kV, frame,
+                                                             np.zeros(3, dtype=dtype), self._world, self._world)
                 Jw = plant.CalcJacobianAngularVelocity(ctx, JacobianWrtVariable.kV, frame, self._world,
                                                        self._world)
                 M = R @ Rc @ R.T
@@ -153,7 +191,8 @@ class BodyPoints:
 
 
 class MusclePaths:
-    """Evaluates l_MT, dl_MT/dv and l̇_MT of a set of muscles on a plant (float only; owns a plant context)."""
+    """Evaluates l_MT, dl_MT/dv and l̇_MT of a set of muscles on a plant (owns a plant context); float, or
+    AutoDiffXd on the copy ``for_scalar(AutoDiffXd)`` returns."""
 
     def __init__(self, plant, muscles: tuple[Muscle, ...], coupled_offsets: dict | None = None,
                  model_instance=None):
@@ -202,12 +241,52 @@ class MusclePaths:
     def _points(self, q, with_jacobian: bool):
         return self._body_points.evaluate(q, with_jacobian)
 
+    def for_scalar(self, T) -> "MusclePaths":
+        """These paths on the plant of scalar type ``T`` (float or AutoDiffXd): ``self`` when the scalar matches,
+        else a copy on ``plant.ToAutoDiffXd()`` (made once and kept) or back on the original float plant."""
+        from pydrake.autodiffutils import AutoDiffXd
+
+        origin = self.__dict__.get("_float_paths", self)
+        if T is float:
+            return origin
+        if T is not AutoDiffXd:
+            raise NotImplementedError(f"MusclePaths: scalar type {T} is not supported (float, AutoDiffXd)")
+        ad = origin.__dict__.get("_autodiff_paths")
+        if ad is None:
+            plant = origin._plant.ToAutoDiffXd()
+            ad = object.__new__(MusclePaths)
+            ad.__dict__.update(origin.__dict__)
+            ad._plant = plant
+            ad._context = plant.CreateDefaultContext()
+            ad._world = plant.world_frame()
+            ad._body_points = origin._body_points.for_plant(plant, ad._context)
+            ad._last = None
+            ad._float_paths = origin
+            ad.__dict__.pop("_wrapping", None)
+            origin._autodiff_paths = ad
+        return ad
+
     def evaluate(self, q: np.ndarray, v: np.ndarray | None = None) -> PathGeometry:
-        """Path geometry at positions ``q`` (and speeds ``v`` for lengthening speeds)."""
+        """Path geometry at positions ``q`` (and speeds ``v`` for lengthening speeds).
+
+        Float q, v: cached on the last configuration. AutoDiffXd q or v (object arrays): on the
+        ``for_scalar(AutoDiffXd)`` copy (module docstring), not cached."""
+        if _is_object(q) or _is_object(v):
+            from pydrake.autodiffutils import AutoDiffXd
+
+            if "_float_paths" not in self.__dict__:
+                return self.for_scalar(AutoDiffXd).evaluate(q, v)
+            q = np.asarray(q) if _is_object(q) else np.array([AutoDiffXd(float(x)) for x in q], dtype=object)
+            return self._geometry(q, None if v is None else np.asarray(v), autodiff=True)
         q = np.asarray(q, dtype=float)
         if self._last is not None and np.array_equal(self._last[0], q) and (
                 v is None or (self._last[1] is not None and np.array_equal(self._last[1], v))):
             return self._last[2]
+        geom = self._geometry(q, v, autodiff=False)
+        self._last = (q.copy(), None if v is None else np.array(v, dtype=float), geom)
+        return geom
+
+    def _geometry(self, q, v, autodiff: bool) -> PathGeometry:
         nv = self._plant.num_velocities()
         p_W, J = self._points(q, with_jacobian=True)
         if self._conditional:
@@ -218,12 +297,16 @@ class MusclePaths:
         else:
             starts, ends, owner = self._static_segments
         d = p_W[ends] - p_W[starts]
-        seg_len = np.linalg.norm(d, axis=1)
+        seg_len = np.sqrt(np.sum(d * d, axis=1)) if autodiff else np.linalg.norm(d, axis=1)
         u = d / seg_len[:, None]
         seg_dl = np.einsum("si,siv->sv", u, J[ends] - J[starts])
         n = self.num_muscles
-        length = np.bincount(owner, weights=seg_len, minlength=n)
-        dl_dv = np.zeros((n, nv))
+        if autodiff:
+            length = np.zeros(n, dtype=object)
+            np.add.at(length, owner, seg_len)
+        else:
+            length = np.bincount(owner, weights=seg_len, minlength=n)
+        dl_dv = np.zeros((n, nv), dtype=object if autodiff else float)
         np.add.at(dl_dv, owner, seg_dl)
         wrapping = self.__dict__.get("_wrapping")
         if wrapping is None:  # wrapping surfaces of the muscles (drake_limb.muscles.wrapping), set up on first use
@@ -231,11 +314,9 @@ class MusclePaths:
             wrapping = self._wrapping = PathWrapping(self._plant, self.muscles, self._muscle_of_point,
                                                      getattr(self, "_coupled_offsets", None), self._context)
         if wrapping.active:  # wrapped muscles: length and dl/dv of the wrapped path replace the polyline's
-            wrapping.apply(q, p_W, J, starts, ends, owner, length, dl_dv)
-        speed = None if v is None else dl_dv @ np.asarray(v, dtype=float)
-        geom = PathGeometry(length=length, dl_dv=dl_dv, lengthening_speed=speed)
-        self._last = (q.copy(), None if v is None else np.array(v, dtype=float), geom)
-        return geom
+            (wrapping.apply_autodiff if autodiff else wrapping.apply)(q, p_W, J, starts, ends, owner, length, dl_dv)
+        speed = None if v is None else dl_dv @ (v if autodiff else np.asarray(v, dtype=float))
+        return PathGeometry(length=length, dl_dv=dl_dv, lengthening_speed=speed)
 
     def points_in_world(self, q: np.ndarray) -> list[np.ndarray]:
         """Path points of each muscle in world [m] (conditional points included), for drawing."""
@@ -245,7 +326,7 @@ class MusclePaths:
 
 def _skew_batch(w: np.ndarray) -> np.ndarray:
     """[w]× for each row of w (n, 3) → (n, 3, 3)."""
-    out = np.zeros((len(w), 3, 3))
+    out = np.zeros((len(w), 3, 3), dtype=w.dtype)
     out[:, 0, 1], out[:, 0, 2], out[:, 1, 2] = -w[:, 2], w[:, 1], -w[:, 0]
     out[:, 1, 0], out[:, 2, 0], out[:, 2, 1] = w[:, 2], -w[:, 1], w[:, 0]
     return out

@@ -35,6 +35,9 @@ body B to first order, so only the motion of the path's straight segments relati
 (u_k the unit vector along the segment, o the origin of B's wrap frame); for one wrap between P and S this is
 dl/dv = −ê_Pᵀ (J_P − J_B(P)) − ê_Sᵀ (J_S − J_B(S)), ê pointing from the point toward its tangent point. Verified
 against finite differences of the length in the tests.
+
+AutoDiffXd (``PathWrapping.apply_autodiff``, used by ``MusclePaths`` on the AutoDiff plant): cylinder wraps only;
+the tangent points are recomputed in AutoDiff so that the formula above carries exact second derivatives.
 """
 
 from __future__ import annotations
@@ -47,6 +50,7 @@ from scipy.optimize import minimize
 
 from drake_limb.errors import InputError
 from drake_limb.model.description import WrapSurface
+from drake_limb.muscles.autodiff import values as _values
 
 # OpenSim WrapObject::WrapAction
 INSIDE, NO_WRAP, WRAPPED, MANDATORY = -1, 0, 1, 2
@@ -63,6 +67,7 @@ class SegmentWrap:
     t2: np.ndarray | None = None
     arc: float = 0.0
     surface_path: np.ndarray | None = None  # (k, 3) points on the surface from t1 to t2 (ellipsoid only)
+    sigma: int = 0  # cylinder: sense of travel round the axis (+1 counter-clockwise), for the AutoDiff copy
 
     def length(self, p, s) -> float:
         """Wrapped length P → t1 → (surface) → t2 → S."""
@@ -122,9 +127,9 @@ def wrap_cylinder(p, s, radius: float, length: float = np.inf, quadrant: str = "
         def toward(c):  # component of the arc's mid-direction along the active half-axis
             mid = c[0] + c[5] * c[2] / 2
             return sign * (np.cos(mid) if axis == 0 else np.sin(mid))
-        f1, f2, theta, tp, ts, _ = max(cands, key=lambda c: (toward(c), -c[2]))
+        f1, f2, theta, tp, ts, sigma = max(cands, key=lambda c: (toward(c), -c[2]))
     else:
-        f1, f2, theta, tp, ts, _ = min(cands, key=lambda c: c[2])
+        f1, f2, theta, tp, ts, sigma = min(cands, key=lambda c: c[2])
     l2 = tp + radius * theta + ts
     dz = s[2] - p[2]
     z1 = p[2] + dz * tp / l2
@@ -134,7 +139,30 @@ def wrap_cylinder(p, s, radius: float, length: float = np.inf, quadrant: str = "
         return SegmentWrap(NO_WRAP)
     t1 = np.array([radius * np.cos(f1), radius * np.sin(f1), z1])
     t2 = np.array([radius * np.cos(f2), radius * np.sin(f2), z2])
-    return SegmentWrap(status, t1, t2, float(np.hypot(radius * theta, z2 - z1)))
+    return SegmentWrap(status, t1, t2, float(np.hypot(radius * theta, z2 - z1)), sigma=sigma)
+
+
+def cylinder_wrap_autodiff(p, s, radius: float, sigma: int):
+    """Tangent points t1, t2 (surface frame) and surface length of the cylinder wrap from p to s (AutoDiffXd
+    3-vectors) travelling in the sense ``sigma`` that ``wrap_cylinder`` chose on the values: the same formulas as
+    ``wrap_cylinder``/``_circle_wrap``, with θ's 2π branch fixed by the values, so the derivatives are those of
+    the exact shortest path (its tangent points move with p and s)."""
+    import pydrake.math as dm
+
+    r = float(radius)
+    rp, rs = dm.sqrt(p[0] * p[0] + p[1] * p[1]), dm.sqrt(s[0] * s[0] + s[1] * s[1])
+    f1 = dm.atan2(p[1], p[0]) + sigma * dm.acos(r / rp)
+    f2 = dm.atan2(s[1], s[0]) - sigma * dm.acos(r / rs)
+    raw = sigma * (f2 - f1)
+    theta = raw - 2 * np.pi * np.floor(raw.value() / (2 * np.pi))  # np.mod(raw, 2π) with the value's branch
+    tp, ts = dm.sqrt(rp * rp - r * r), dm.sqrt(rs * rs - r * r)
+    l2 = tp + r * theta + ts
+    dz = s[2] - p[2]
+    z1 = p[2] + dz * tp / l2
+    z2 = p[2] + dz * (tp + r * theta) / l2
+    t1 = np.array([r * dm.cos(f1), r * dm.sin(f1), z1], dtype=object)
+    t2 = np.array([r * dm.cos(f2), r * dm.sin(f2), z2], dtype=object)
+    return t1, t2, dm.sqrt(r * theta * r * theta + (z2 - z1) * (z2 - z1))
 
 
 def _plane_basis(p, s, hint=None):
@@ -313,7 +341,8 @@ def surface_pose(surface: WrapSurface) -> RigidTransform:
     return RigidTransform(R, np.asarray(surface.translation, dtype=float))
 
 
-def wrap_path(points, wraps, to_frame, n_points: int | None = None, cache: dict | None = None):
+def wrap_path(points, wraps, to_frame, n_points: int | None = None, cache: dict | None = None,
+              used: dict | None = None):
     """OpenSim's GeometryPath::applyWrapObjects on one muscle.
 
     Args:
@@ -322,6 +351,7 @@ def wrap_path(points, wraps, to_frame, n_points: int | None = None, cache: dict 
         to_frame: to_frame(j) → (R, o) of wrap j's surface frame in the common frame.
         n_points: number of path points (conditional included), for ``range``.
         cache: optional dict kept between calls: last ellipsoid surface path per wrap, used as the starting guess.
+        used: optional dict filled with the ``SegmentWrap`` of every wrap j in the returned path.
     Returns:
         the wrapped path as a list of entries ("p", index, position) / ("w", j, 1|2, position in surface j) and, per
         wrap j, its arc length (0 if not wrapping).
@@ -378,6 +408,8 @@ def wrap_path(points, wraps, to_frame, n_points: int | None = None, cache: dict 
                 a, res = best
                 path[a + 1:a + 1] = [("w", j, 1, res.t1), ("w", j, 2, res.t2)]
                 arcs[j] = res.arc
+                if used is not None:
+                    used[j] = res
                 if cache is not None and res.surface_path is not None:
                     cache[j] = res.surface_path
         length = total()
@@ -447,29 +479,83 @@ class PathWrapping:
                 continue
             idx = np.append(starts[sel], ends[sel][-1])
             path, arcs = self.muscle_path(i, m, idx, p_W, xf)
+            length[i], dl_dv[i] = self._wrapped_length(i, path, p_W, J, xf, Jf, lambda e: e[3], arcs.__getitem__)
+
+    def _wrapped_length(self, i, path, p_W, J, xf, Jf, surface_point, arc, autodiff: bool = False):
+        """Length and dl/dv of muscle i's wrapped ``path`` (module docstring): straight segments between
+        consecutive entries, and the surface length ``arc(j)`` between wrap j's two tangent points, whose
+        positions in the surface frame are ``surface_point(entry)``."""
+        first = self._first[i]
+        pos, jac = [], []
+        for e in path:
+            if e[0] == "p":
+                pos.append(p_W[e[1] + first])
+                jac.append(J[e[1] + first])
+            else:
+                k = self._surface_index[(i, e[1])]
+                R, o = self._frame(xf, i, e[1])
+                x_S = surface_point(e)
+                pos.append(o + R @ x_S)
+                jac.append(Jf[k] + np.einsum("a,aiv->iv", x_S, Jf[k + 1:k + 4] - Jf[k][None]))
+        total, grad = 0.0, np.zeros(J.shape[-1], dtype=object if autodiff else float)
+        for a in range(len(path) - 1):
+            e1, e2 = path[a], path[a + 1]
+            if e1[0] == e2[0] == "w" and e1[1] == e2[1]:
+                total = total + arc(e1[1])
+                continue
+            d = pos[a + 1] - pos[a]
+            n = np.sqrt(np.sum(d * d)) if autodiff else np.linalg.norm(d)
+            total = total + n
+            grad = grad + (d / n) @ (jac[a + 1] - jac[a])
+        return total, grad
+
+    def apply_autodiff(self, q, p_W, J, starts, ends, owner, length, dl_dv):
+        """``apply`` with AutoDiffXd q, p_W, J (object arrays; this PathWrapping built on the AutoDiff plant).
+
+        Which segments wrap, and round which side, is decided on the values (``wrap_path``, as in ``apply``). The
+        tangent points are then recomputed in AutoDiff from the AutoDiff path points (``cylinder_wrap_autodiff``),
+        so ∂l/∂v = Σ u_kᵀ (J_{k+1} − J_k) (module docstring) is differentiated with the tangent points moving:
+        exact second derivatives for one wrap per segment. Several wraps on one path see each other's tangent
+        points: their derivatives come from repeating the recomputation (fixed-point passes, as ``wrap_path``
+        iterates). Values are kept exactly the float ones. Cylinders only (spheres and ellipsoids:
+        NotImplementedError)."""
+        xf, Jf = self._surfaces(q, with_jacobian=True)
+        xf_val, p_val = _values(xf), _values(p_W)
+        for i, m in self.muscles:
+            sel = owner == i
+            if not sel.any():
+                continue
+            idx = np.append(starts[sel], ends[sel][-1])
             first = self._first[i]
-            pos, jac = [], []
-            for e in path:
+            used = {}
+            path, arcs = wrap_path([(int(k) - first, p_val[k]) for k in idx], m.wraps,
+                                   lambda j: self._frame(xf_val, i, j), n_points=self._n_points[i],
+                                   cache=self._cache[i], used=used)
+            wrapped = [(a, e[1]) for a, e in enumerate(path) if e[0] == "w" and e[2] == 1]
+            for _, j in wrapped:
+                if m.wraps[j].kind != "cylinder":
+                    raise NotImplementedError(f"muscle {m.name!r}: AutoDiffXd wrapping over a {m.wraps[j].kind} "
+                                              f"is not implemented (cylinders only)")
+            frames = {j: self._frame(xf, i, j) for _, j in wrapped}
+            tangent = {j: [path[a][3], path[a + 1][3], arcs[j]] for a, j in wrapped}  # float start
+
+            def position(e):
                 if e[0] == "p":
-                    pos.append(p_W[e[1] + first])
-                    jac.append(J[e[1] + first])
-                else:
-                    k = self._surface_index[(i, e[1])]
-                    R, o = self._frame(xf, i, e[1])
-                    pos.append(o + R @ e[3])
-                    jac.append(Jf[k] + np.einsum("a,aiv->iv", e[3], Jf[k + 1:k + 4] - Jf[k][None]))
-            total, grad = 0.0, np.zeros(dl_dv.shape[1])
-            for a in range(len(path) - 1):
-                e1, e2 = path[a], path[a + 1]
-                if e1[0] == e2[0] == "w" and e1[1] == e2[1]:
-                    total += arcs[e1[1]]
-                    continue
-                d = pos[a + 1] - pos[a]
-                n = np.linalg.norm(d)
-                total += n
-                grad += (d / n) @ (jac[a + 1] - jac[a])
-            length[i] = total
-            dl_dv[i] = grad
+                    return p_W[e[1] + first]
+                R, o = frames[e[1]]
+                return o + R @ tangent[e[1]][e[2] - 1]
+
+            for _ in range(1 if len(wrapped) < 2 else 8):
+                for a, j in wrapped:
+                    R, o = frames[j]
+                    P, S = R.T @ (position(path[a - 1]) - o), R.T @ (position(path[a + 2]) - o)
+                    tangent[j] = list(cylinder_wrap_autodiff(P, S, m.wraps[j].dimensions[0], used[j].sigma))
+            for a, j in wrapped:  # values exactly the float ones, derivatives from the AutoDiff recomputation
+                floats = (path[a][3], path[a + 1][3], arcs[j])
+                tangent[j] = [f + (t - _values(t)) for f, t in zip(floats, tangent[j])]
+            length[i], dl_dv[i] = self._wrapped_length(i, path, p_W, J, xf, Jf,
+                                                       lambda e: tangent[e[1]][e[2] - 1],
+                                                       lambda j: tangent[j][2], autodiff=True)
 
     def path_in_world(self, q, muscle_index: int, point_idx, p_W) -> np.ndarray:
         """World points of one wrapped muscle's path (path points, then tangent points in path order)."""
