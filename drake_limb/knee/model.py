@@ -118,6 +118,12 @@ class KneeModel:
     def coordinates(self) -> tuple[str, ...]:
         return tuple(c.name for c in self.description.coordinates)
 
+    @property
+    def tibia_body(self) -> str:
+        """The child body of the joint that carries the flexion coordinate (DM: tibia_r, Lenhart: tibia_proximal_r)."""
+        joint = next(c.joint for c in self.description.coordinates if c.name == self.flexion_coordinate)
+        return self.description.joint(joint).child
+
     def geometry(self, name: str) -> ContactGeometry:
         for g in self.geometries:
             if g.name == name:

@@ -111,7 +111,7 @@ def simulate_knee(rig: KneeRig, *, duration: float | None = None, sample_period:
     plant_context = plant.GetMyContextFromRoot(context)
     lig_context = rig.ligaments.GetMyContextFromRoot(context)
     simulator.Initialize()
-    tibia = plant.GetBodyByName("tibia_r")
+    tibia = plant.GetBodyByName(rig.model.tibia_body)
     modulus = {c: min(rig.model.geometry(p[0]).hydroelastic_modulus for p in rig.model.compartments[c])
                for c in COMPARTMENTS}
     times = np.arange(0.0, duration + 0.5 * sample_period, sample_period)

@@ -160,7 +160,7 @@ def MakeKneeRig(*, model: KneeModel | None = None, osim_path=None, time_step: fl
     loads = builder.AddSystem(KneeExternalLoads(
         plant, quadriceps_body=model.quadriceps_body, quadriceps_point=model.quadriceps_point,
         quadriceps_direction_W=model.quadriceps_direction, quadriceps_load=quadriceps_load_N,
-        tibial_load=tibial_load_N))
+        tibial_load=tibial_load_N, tibia_body=model.tibia_body))
     builder.Connect(plant.get_body_poses_output_port(), loads.get_input_port(0))
     builder.Connect(loads.get_output_port(0), plant.get_applied_spatial_force_input_port())
 

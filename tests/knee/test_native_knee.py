@@ -1,0 +1,153 @@
+"""The native knee parameter set (Lenhart 2015 ligaments + primitive cartilage, models/knee_native_lenhart):
+generated geometry, the modulus mapping, static force balance, passive flexion 0 → 90°, and its registration into
+GC5's left limb by the same code as the DM set (models/gc5_ps_left_contact_native)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.systems.framework import DiagramBuilder
+
+from drake_limb.contact.meshes import read_obj, read_vtk_tets, require_closed, tet_volumes
+
+ROOT = Path(__file__).resolve().parents[2]
+KNEE_YAML = ROOT / "models" / "knee_native_lenhart" / "knee.yaml"
+LIMB_YAML = ROOT / "models" / "gc5_ps_left_contact_native" / "limb.yaml"
+LENHART = ROOT.parent / "shared" / "data" / "opensim_jam_lenhart2015_knee" / "lenhart2015.osim"
+GC5 = ROOT.parent / "shared" / "data" / "grand_challenge_PS_fifth_modenese" / "GC5.osim"
+T = ("knee_tx_r", "knee_ty_r", "knee_tz_r")
+
+
+@pytest.fixture(scope="module")
+def native():
+    if not LENHART.is_file():
+        pytest.skip(f"lenhart2015.osim not found at {LENHART}")
+    from drake_limb.knee.model import load_knee_model
+
+    return load_knee_model(KNEE_YAML)
+
+
+def test_model_and_generated_geometry(native, tmp_path):
+    from drake_limb.io.yaml_file import read_yaml_mapping
+    from drake_limb.knee.native_geometry import build_native_geometry
+
+    assert len(native.ligaments) == 75                     # 76 bundles in the .osim, ITB_r (reaches the pelvis) out
+    assert native.tibia_body == "tibia_proximal_r"
+    assert all({p.body for p in lig.path} <= {"femur_distal_r", "tibia_proximal_r", "patella_r"}
+               for lig in native.ligaments)
+    # The files on disk are what the generator writes from the YAML (re-generated here, compared).
+    spec = read_yaml_mapping(KNEE_YAML, "knee")["cartilage_primitives"]
+    built = build_native_geometry(spec)
+    for g in native.geometries:
+        kind, mesh = built[Path(g.mesh).name]
+        if kind == "obj":
+            disk = read_obj(g.mesh)
+            require_closed(disk)
+            np.testing.assert_allclose(disk.vertices, mesh.vertices, atol=1e-9)
+            assert disk.volume > 0
+        else:
+            v, t = read_vtk_tets(g.mesh)
+            np.testing.assert_allclose(v, mesh[0], atol=1e-9)
+            assert np.all(tet_volumes(v, t) > 0)
+    # Condyle spheres on the flexion axis, ~20 mm either side of the midline (medial = -z, right knee).
+    med = read_obj(native.geometry("femoral_condyle_medial").mesh)
+    c = med.vertices.mean(axis=0)
+    assert abs(c[0]) < 1e-4 and abs(c[1]) < 1e-4 and -0.025 < c[2] < -0.015
+
+
+def test_modulus_mapping(native):
+    from drake_limb.knee.native_geometry import effective_modulus, foundation_modulus
+
+    K = foundation_modulus(10e6, 0.45)
+    assert abs(K - 0.55 * 10e6 / (1.45 * 0.1)) < 1e-6
+    E_h = effective_modulus(10e6, 0.45, (0.003, 0.003), 0.006)
+    # p/δ of the slab E_h/(T/2) equals the two layers' K/(h1 + h2).
+    assert abs(E_h / 0.003 - K / 0.006) < 1e-3
+    for g in native.geometries:
+        if g.compliant:
+            assert abs(g.hydroelastic_modulus - E_h) < 1e-3 * E_h, g.name
+
+
+def test_static_force_balance(native):
+    """30° under 500 N along the tibial axis + 100 N quadriceps: contact + ligaments + gravity carry the load ±1 %."""
+    from drake_limb.knee.results import force_balance, simulate_knee
+    from drake_limb.knee.rig import MakeKneeRig
+
+    rig = MakeKneeRig(model=native, end_deg=30.0, flexion_rate_deg_s=300.0, settle_s=0.1, hold_s=0.3,
+                      tibial_load_N=500.0, quadriceps_load_N=100.0)
+    result = simulate_knee(rig, sample_period=0.05)
+    context = result.extra["simulator"].get_context()
+    fb = force_balance(rig, context)
+    pc = rig.plant.GetMyContextFromRoot(context)
+    load = 500.0
+    res = np.array([sum(fb.component(c).values()) for c in T])
+    assert np.linalg.norm(res) < 0.01 * load
+    y_T = rig.plant.EvalBodyPoseInWorld(pc, rig.plant.GetBodyByName(native.tibia_body)).rotation().matrix()[:, 1]
+    tissue = sum(np.array([fb.component(c)[k] for c in T]) for k in ("contact", "ligaments", "gravity"))
+    assert abs(-tissue @ y_T - load) < 0.01 * load
+    for c in native.coordinates:
+        terms = fb.component(c)
+        assert abs(sum(terms.values())) < 0.01 * max(max(abs(t) for t in terms.values()), 1.0), (c, terms)
+    med, lat = (np.linalg.norm(result.contact_force[k][-1]) for k in ("medial", "lateral"))
+    assert med > 0.2 * load and lat > 0.2 * load            # both compartments carry load
+    assert max(result.penetration[c][-1] for c in result.penetration) < 3e-3   # within the slabs' half-thickness
+
+
+def test_passive_flexion_0_to_90_is_stable(native):
+    from drake_limb.knee.results import simulate_knee
+    from drake_limb.knee.rig import MakeKneeRig
+
+    rig = MakeKneeRig(model=native, end_deg=90.0, flexion_rate_deg_s=180.0, settle_s=0.1, quadriceps_load_N=100.0)
+    r = simulate_knee(rig, sample_period=0.02)
+    assert np.all(np.isfinite(r.q))
+    assert abs(r.flexion_deg[-1] - 90.0) < 1.5
+    for c in r.penetration:
+        assert np.nanmax(r.penetration[c]) < 3e-3, c
+    assert np.all(np.abs(r.secondary["varus_deg"]) < 5.0)
+    assert np.all(np.abs(r.secondary["tibial_rotation_deg"]) < 15.0)
+    for k in ("anterior_mm", "superior_mm", "lateral_mm"):
+        assert np.all(np.abs(r.secondary[k] - r.secondary[k][0]) < 15.0), k
+    # The patella stays engaged and flexes with the knee (monotone within 3°).
+    assert np.all(np.linalg.norm(r.contact_force["patellofemoral"][5:], axis=1) > 10.0)
+    pf = r.secondary["patellar_flexion_deg"]
+    assert pf[-1] > 40.0 and np.all(np.diff(pf) > -3.0)
+    assert np.all(np.isfinite(r.ligament_force)) and r.ligament_force.min() >= 0.0
+
+
+def test_registered_into_gc5(native):
+    if not GC5.is_file():
+        pytest.skip(f"GC5.osim not found at {GC5}")
+    from drake_limb.knee.limb_knee import load_contact_knee_limb
+    from drake_limb.knee.plant import AddKneePlant
+    from drake_limb.ligaments.system import LigamentSystem
+    from drake_limb.plant.limb_plant import AddLimbPlant
+
+    model, ck = load_contact_knee_limb(LIMB_YAML, knee_model=native)
+    assert len(ck.ligaments) == 75 and ck.description.extra["contact_knee"] == "knee_native_lenhart"
+    builder = DiagramBuilder()
+    plant = AddLimbPlant(builder, ck.description, time_step=1e-3, prescribed=model.prescribed,
+                         before_finalize=ck.before_finalize({})).plant
+    ctx = plant.GetMyContextFromRoot(builder.Build().CreateDefaultContext())
+    X_WF = plant.EvalBodyPoseInWorld(ctx, plant.GetBodyByName("femur"))
+    for body, ref in (("tibia", ck.extra["X_femur_tibia_limb0"]), ("patella", ck.extra["X_femur_patella_limb"])):
+        X = X_WF.inverse().multiply(plant.EvalBodyPoseInWorld(ctx, plant.GetBodyByName(body)))
+        assert np.allclose(X.GetAsMatrix4(), ref.GetAsMatrix4(), atol=1e-12), body
+    # Ligament lengths at the registration pose = the native knee's own at the same (right-knee) coordinates.
+    lengths = LigamentSystem(plant, ck.ligaments).evaluate(plant.GetPositions(ctx), np.zeros(plant.num_velocities()))
+    kp = AddKneePlant(DiagramBuilder(), native)
+    kc = kp.plant.CreateDefaultContext()
+    pose = ck.registration.dm_pose
+    for c, v in pose.items():
+        j = kp.plant.GetJointByName(c)
+        j.set_angle(kc, v) if hasattr(j, "set_angle") else j.set_translation(kc, v)
+    own = LigamentSystem(kp.plant, native.ligaments).evaluate(kp.plant.GetPositions(kc),
+                                                                np.zeros(kp.plant.num_velocities()))
+    np.testing.assert_allclose(lengths["length"], own["length"], rtol=1e-9)
+    # Both compartments touch at the (seated) registration pose.
+    from pydrake.geometry import HydroelasticContactRepresentation
+    query = plant.get_geometry_query_input_port().Eval(ctx)
+    touching = {frozenset((query.inspector().GetName(s.id_M()).split("::")[-1],
+                           query.inspector().GetName(s.id_N()).split("::")[-1]))
+                for s in query.ComputeContactSurfaces(HydroelasticContactRepresentation.kPolygon)}
+    assert frozenset(("femoral_condyle_medial", "tibial_plateau_medial")) in touching
+    assert frozenset(("femoral_condyle_lateral", "tibial_plateau_lateral")) in touching
