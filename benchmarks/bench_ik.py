@@ -91,6 +91,18 @@ def _quiet_stdout():
             os.close(saved)
 
 
+def _lock_coordinates(osim, tasks, locked: dict) -> None:
+    """OpenSim IK coordinate tasks holding each ``locked`` coordinate at its value (weight 1e6)."""
+    for name, value in locked.items():
+        t = osim.IKCoordinateTask()
+        t.setName(name)
+        t.setApply(True)
+        t.setWeight(1e6)
+        t.setValueType(osim.IKCoordinateTask.ManualValue)
+        t.setValue(value)
+        tasks.cloneAndAppend(t)
+
+
 def opensim_ik(markers: MarkerSet, locked: dict, out_dir: Path, coords=COMPARED):
     """OpenSim 4.6 IK of the walk on subject01_simbody.osim: only ``markers`` (with their weights), ``locked``
     coordinates as IKCoordinateTasks of weight 1e6 at the value. Returns (time, {coord: deg}, rms, max, wall)."""
@@ -110,14 +122,7 @@ def opensim_ik(markers: MarkerSet, locked: dict, out_dir: Path, coords=COMPARED)
         t.setApply(name in weights)
         t.setWeight(weights.get(name, 0.0))
         tasks.cloneAndAppend(t)
-    for name, value in locked.items():
-        t = osim.IKCoordinateTask()
-        t.setName(name)
-        t.setApply(True)
-        t.setWeight(1e6)
-        t.setValueType(osim.IKCoordinateTask.ManualValue)
-        t.setValue(value)
-        tasks.cloneAndAppend(t)
+    _lock_coordinates(osim, tasks, locked)
     tool.set_IKTaskSet(tasks)
     tool.setStartTime(0.0)
     tool.setEndTime(2.5)
@@ -226,14 +231,7 @@ def opensim_scale(generic: Path, markers: MarkerSet, pairs: dict, out: Path):
         t.setApply(mk.weight > 0)
         t.setWeight(mk.weight)
         tasks.cloneAndAppend(t)
-    for name, value in FOOT_LOCK.items():
-        t = osim.IKCoordinateTask()
-        t.setName(name)
-        t.setApply(True)
-        t.setWeight(1e6)
-        t.setValueType(osim.IKCoordinateTask.ManualValue)
-        t.setValue(value)
-        tasks.cloneAndAppend(t)
+    _lock_coordinates(osim, tasks, FOOT_LOCK)
     mp.setMaxMarkerMovement(-1.0)
     mp.setOutputModelFileName(str(out / "opensim_placed.osim"))
     mp.setOutputMotionFileName(str(out / "opensim_static_pose.mot"))
@@ -340,11 +338,6 @@ def main():
     trial = read_trc(WALK)
     ref = read_storage(REF)
     out = {"reference_pose_in_model": reference_pose_residuals(trial, ref)}
-    try:
-        import opensim  # noqa: F401
-        have_opensim = True
-    except ImportError:
-        have_opensim = False
     for label, (build, markers, locked) in setups(trial).items():
         ik = build()
         res = ik.solve(trial)

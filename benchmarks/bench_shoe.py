@@ -50,8 +50,6 @@ def bench_shoe(*, trial: str = "subject01", end: float | None = None, repeats: i
 
 def knee_comparison(*, scenario: Path = SCENARIOS["ps_ss1_contact"], out: Path | None = None) -> dict:
     """Knee contact forces vs eTibia with the measured GRF applied and with the GRF predicted by the shoe."""
-    import numpy as np
-
     from drake_limb.diagrams import load_model_and_trial
     from drake_limb.plant.limb_plant import AddLimbPlant
     from drake_limb.scenario import load_scenario

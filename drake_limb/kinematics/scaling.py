@@ -286,7 +286,6 @@ def place_markers(osim, markers: MarkerSet, static: MarkerData, *, locked: dict 
 
     from drake_limb.io.osim import read_osim
     from drake_limb.kinematics.ik import MarkerIK
-    from drake_limb.kinematics.markers import Marker
     from drake_limb.kinematics.trc import MarkerData as _MD
     from drake_limb.model.description import PathPoint
     from drake_limb.muscles.paths import BodyPoints
