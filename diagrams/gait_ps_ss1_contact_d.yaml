@@ -17,7 +17,7 @@ trial:
 controller:
   kind: force_driven
   emg: {file: ../../shared/data/grand_challenge_PS_fifth_modenese/c3d/PS_ngait_og_ss1.c3d,
-    map: grand_challenge_ps_gc5_left, time_offset: 5.141666666666667}
+    map: grand_challenge_ps_gc5_left, time_offset: 5.141666666666667, normalization: trial_peak}
   so: {bound_width: 0.1, reserve_weight: 1000.0}
   prescribe_gains: [2.0e4, 2.0e2]     # PD on hip_flexion_l, knee_angle_l, ankle_angle_l [N m/rad, N m s/rad]
 muscles: {activation_time_constant: 0.01, deactivation_time_constant: 0.04, tendon: rigid}

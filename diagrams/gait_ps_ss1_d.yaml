@@ -1,6 +1,8 @@
 # Strategy D, step 1 (EMG-assisted static optimization, METHODS §5) on Grand Challenge patient PS, trial ss1, left
 # leg: per frame, min sum(a^2) with the muscle moments equal to the inverse-dynamics moments and activations within
-# +/-0.1 of the EMG envelope (rigid tendons). Step 2, the forces driving the contact knee, is not wired yet.
+# +/-0.1 of the EMG envelope normalized to its peak in this trial (controller.emg.normalization: trial_peak; see
+# gait_ps_ss1_d_calibrated.yaml for the calibrated gains) (rigid tendons). Step 2, the forces driving the contact knee:
+# gait_ps_ss1_contact_d.yaml.
 name: gait_ps_ss1_d
 model: ../models/gc5_ps_left/limb.yaml
 trial:
@@ -12,7 +14,7 @@ trial:
 controller:
   kind: emg_assisted_so
   emg: {file: ../../shared/data/grand_challenge_PS_fifth_modenese/c3d/PS_ngait_og_ss1.c3d,
-    map: grand_challenge_ps_gc5_left, time_offset: 5.141666666666667}
+    map: grand_challenge_ps_gc5_left, time_offset: 5.141666666666667, normalization: trial_peak}
   so: {bound_width: 0.1, reserve_weight: 1000.0}
 muscles: {activation_time_constant: 0.01, deactivation_time_constant: 0.04, tendon: rigid}
 simulation: {time_step: 0.002, log_period: 0.005, divergence_deg: 20.0}

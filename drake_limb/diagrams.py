@@ -36,7 +36,7 @@ from drake_limb.controllers.pid_tracking import PidRecruitmentController
 from drake_limb.controllers.predefined import cmc_activations
 from drake_limb.controllers.predefined_pid import PredefinedPidController
 from drake_limb.controllers.recruitment import recruitment_weights
-from drake_limb.emg.muscle_signals import emg_excitations, emg_rms_activations
+from drake_limb.emg.muscle_signals import emg_channel_envelopes, emg_excitations, emg_rms_activations
 from drake_limb.errors import InputError
 from drake_limb.io.yaml_file import read_yaml_mapping
 from drake_limb.ligaments.description import ligament_groups
@@ -190,6 +190,18 @@ def _emg_trim(builder, scenario, muscles, paths, limb, times, q_ref, v_ref, mode
     return trim, source.get_output_port(), zeros.get_output_port(), trim.GetOutputPort("total_force")
 
 
+def emg_so_inputs(scenario: Scenario, times, names) -> dict:
+    """Strategy D's EMG arguments of ``emg_assisted_forces`` from ``controller.emg`` (file, map, time_offset,
+    normalization trial_peak | calibrated, calibration_window)."""
+    if scenario.get("controller.emg.file") is None:
+        return {}
+    return {"emg": emg_channel_envelopes(times, names, scenario.path("controller.emg.file"),
+                                         scenario.get("controller.emg.map"),
+                                         time_offset=scenario.number("controller.emg.time_offset")),
+            "normalization": scenario.get("controller.emg.normalization"),
+            "calibration_window": scenario.get("controller.emg.calibration_window")}
+
+
 def _force_driven(builder, scenario, muscles, paths, limb, model, times, q_ref, v_ref, tau_id, vi):
     """Strategy D, step 2 (controllers/force_table.py): the EMG-assisted static optimization on this limb at the
     trial's frames (every ``simulation.log_period``; a contact knee's patella on its track and the controller's
@@ -201,12 +213,8 @@ def _force_driven(builder, scenario, muscles, paths, limb, model, times, q_ref, 
     step = max(1, int(round(scenario.number("simulation.log_period", positive=True) / (times[1] - times[0]))))
     idx = np.unique(np.append(np.arange(0, len(times), step), len(times) - 1))
     q_so, v_so = on_patella_track(knee, limb, q_ref[idx], v_ref[idx])
-    u = None
-    if scenario.get("controller.emg.file") is not None:
-        u = emg_excitations(times[idx], names, scenario.path("controller.emg.file"), scenario.get("controller.emg.map"),
-                            time_offset=scenario.number("controller.emg.time_offset"))
     so = emg_assisted_forces(paths, MuscleArrays.from_muscles(model.description.muscles), q_so, v_so,
-                             tau_id[idx][:, vi], vi, excitations=u,
+                             tau_id[idx][:, vi], vi, **emg_so_inputs(scenario, times[idx], names),
                              bound_width=scenario.number("controller.so.bound_width"),
                              reserve_weight=scenario.number("controller.so.reserve_weight", positive=True),
                              moment_arms=lambda R, q: knee_moment_arms(knee, limb, R, q), time=times[idx],

@@ -33,7 +33,10 @@ DEFAULTS = {
                    "predefined": {"source": "none", "file": None, "map": None, "time_offset": 0.0,
                                   "rms_window_s": 0.1, "delay_s": 0.020},
                    # strategy B (kind: emg_trim)
-                   "emg": {"file": None, "map": None, "time_offset": 0.0},
+                   # strategy D: normalization trial_peak | calibrated (gains fitted to a minimum-effort SO on
+                   # calibration_window [t0, t1] s; drake_limb/emg/calibration.py)
+                   "emg": {"file": None, "map": None, "time_offset": 0.0, "normalization": "trial_peak",
+                           "calibration_window": None},
                    "trim": {"stiffness": 1.0e8, "damping": 1.0e6},
                    # strategy D (kind: emg_assisted_so; force_driven also uses prescribe_gains)
                    "so": {"bound_width": 0.1, "reserve_weight": 1.0e3}},
@@ -167,6 +170,15 @@ def scenario_from_dict(spec: dict, base: Path, source: str = "<scenario>") -> Sc
             raise InputError("controller.neural_delay_s must be >= 0", source)
         if s.choice("controller.predefined.source", ("none", "emg_rms", "cmc")) != "none":
             s.path("controller.predefined.file")
+    if s.choice("controller.emg.normalization", ("trial_peak", "calibrated")) == "calibrated":
+        if s.get("controller.kind") not in ("emg_assisted_so", "force_driven"):
+            raise InputError("controller.emg.normalization: calibrated is implemented for strategy D only (kind "
+                             "emg_assisted_so or force_driven)", source)
+        w = s.get("controller.emg.calibration_window")
+        if not (isinstance(w, list) and len(w) == 2 and all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                                                            for x in w) and w[1] > w[0]):
+            raise InputError(f"controller.emg.calibration_window must be [t0, t1] in seconds with t1 > t0 "
+                             f"(normalization: calibrated), got {w!r}", source)
     changes = s.get("knee.prestrain_change")
     if not isinstance(changes, dict) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and v > -1
                                                 for v in changes.values()):

@@ -10,6 +10,12 @@ paths at the trial's kinematics, and the activations
 (``drake_limb.optimization.static_optimization``; r: heavily weighted reserves). Muscle force F = F_active ⊙ a +
 F_passive.
 
+EMG normalisation (``controller.emg.normalization``): ``trial_peak`` — each envelope divided by its own peak in the
+trial (every muscle fully active at its EMG peak); ``calibrated`` — no MVC trial exists, so per channel a gain
+scales the trial-peak envelope to agree best with an unconstrained minimum-effort SO (same Σa², bounds [0.02, 1],
+no EMG) on the frames of a calibration window (``controller.emg.calibration_window``), then the ±w bands use the
+scaled envelopes on the whole trial (``drake_limb.emg.calibration``; Lloyd & Besier 2003, Sartori et al. 2012).
+
 Step 2, ``MuscleForceTable``: those forces F(t) drive the plant along the muscles' real paths,
 
     τ = Σ_m r_m(q) F_m(t),   r = −∂l_MT/∂q   (the ``MuscleSystem``'s ``moment_arms`` at the plant's state),
@@ -28,6 +34,8 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import BasicVector, LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from drake_limb.emg.calibration import ChannelEnvelopes, EmgCalibration, calibrate_gains
+from drake_limb.errors import InputError
 from drake_limb.muscles.contraction import MuscleArrays, rigid_tendon_force, rigid_tendon_state
 from drake_limb.optimization.static_optimization import (A_MAX, A_MIN, EMG_BOUND_WIDTH, StaticOptimizationResult,
                                                          emg_bounds, static_optimization)
@@ -36,22 +44,30 @@ from drake_limb.optimization.static_optimization import (A_MAX, A_MIN, EMG_BOUND
 @dataclass(frozen=True)
 class EmgAssistedForces:
     """Per frame (T rows): ``activations`` and ``muscle_forces`` [N] (T, n), ``norm_fiber_length`` (T, n),
-    ``result`` (the static optimization: reserves, residuals, success per frame)."""
+    ``result`` (the static optimization: reserves, residuals, success per frame); ``excitations`` (T, n) the EMG
+    the bounds were built from (NaN: no EMG; None without EMG); ``calibration`` (normalization="calibrated": the
+    channel gains and the fit on the calibration / held-out frames; else None)."""
 
     activations: np.ndarray
     muscle_forces: np.ndarray
     norm_fiber_length: np.ndarray
     result: StaticOptimizationResult
+    excitations: np.ndarray | None = None
+    calibration: EmgCalibration | None = None
 
 
 def emg_assisted_forces(paths, arrays: MuscleArrays, q: np.ndarray, v: np.ndarray, tau: np.ndarray, v_indices,
                         *, excitations: np.ndarray | None = None, bound_width: float = EMG_BOUND_WIDTH,
                         reserve_weight: float = 1.0e3, moment_arms=None, time=None, muscles=None,
-                        coordinates=None) -> EmgAssistedForces:
+                        coordinates=None, emg: ChannelEnvelopes | None = None, normalization: str = "trial_peak",
+                        calibration_window=None) -> EmgAssistedForces:
     """Step 1 (module docstring) along rows q, v (T, nq), (T, nv) of plant positions/velocities with τ_ID (T, k)
     of the coordinates ``v_indices`` (k). ``excitations`` (T, n): the EMG envelopes, NaN columns for muscles
     without EMG (None: [0.02, 1] for all). ``moment_arms(R, q_row) -> R`` (n, nv) replaces the paths' moment arms
-    with the controller's (e.g. a contact knee's through the patella track, ``knee_moment_arms``)."""
+    with the controller's (e.g. a contact knee's through the patella track, ``knee_moment_arms``).
+    ``emg`` (channel envelopes on the frames, ``emg_channel_envelopes``) replaces ``excitations``: with
+    ``normalization`` "trial_peak" its trial-peak excitations; "calibrated" the gains fitted on the frames of
+    ``time`` within ``calibration_window`` [t0, t1] (module docstring)."""
     vi = np.asarray(v_indices, dtype=int)
     R, Fa, Fp, norm_l = [], [], [], []
     for qk, vk in zip(q, v):
@@ -63,13 +79,37 @@ def emg_assisted_forces(paths, arrays: MuscleArrays, q: np.ndarray, v: np.ndarra
         Fa.append(f.active_per_activation)
         Fp.append(f.passive)
         norm_l.append(state.norm_fiber_length)
+    R, Fa, Fp = np.array(R), np.array(Fa), np.array(Fp)
+    if normalization not in ("trial_peak", "calibrated"):
+        raise InputError(f"controller.emg.normalization must be 'trial_peak' or 'calibrated', got {normalization!r}.")
+    cal = None
+    if emg is not None:
+        if excitations is not None:
+            raise InputError("emg_assisted_forces: pass the EMG as `excitations` or as `emg`, not both.")
+        if normalization == "calibrated":
+            if calibration_window is None or time is None:
+                raise InputError("normalization 'calibrated' needs controller.emg.calibration_window [t0, t1] "
+                                 "and the frames' times.")
+            t = np.asarray(time, dtype=float)
+            rows = (t >= float(calibration_window[0]) - 1e-9) & (t <= float(calibration_window[1]) + 1e-9)
+            ref = static_optimization(R[rows], Fa[rows], Fp[rows], np.asarray(tau)[rows], A_MIN, A_MAX,
+                                      reserve_weight=reserve_weight, time=t[rows], muscles=muscles,
+                                      coordinates=coordinates) if rows.any() else None
+            cal = calibrate_gains(emg, ref.activations if ref is not None else np.zeros((0, len(emg.muscles))),
+                                  calibration_window, reference_time=t[rows])
+            excitations = emg.excitations(cal.gains)
+        else:
+            excitations = emg.excitations()
+    elif normalization == "calibrated":
+        raise InputError("normalization 'calibrated' needs the EMG channel envelopes (`emg`).")
     lower, upper = A_MIN, A_MAX
     if excitations is not None:
         lower, upper = emg_bounds(excitations, width=bound_width, muscles=muscles)
-    so = static_optimization(np.array(R), np.array(Fa), np.array(Fp), tau, lower, upper,
+    so = static_optimization(R, Fa, Fp, tau, lower, upper,
                              reserve_weight=reserve_weight, time=time, muscles=muscles, coordinates=coordinates)
     return EmgAssistedForces(activations=so.activations, muscle_forces=so.muscle_forces,
-                             norm_fiber_length=np.array(norm_l), result=so)
+                             norm_fiber_length=np.array(norm_l), result=so, excitations=excitations,
+                             calibration=cal)
 
 
 @TemplateSystem.define("MuscleForceTable_", T_list=(float, AutoDiffXd))

@@ -4,7 +4,8 @@ At every logged frame of the trial window: inverse-dynamics moments τ_ID of the
 (gravity, inertia, measured ground force), moment arms and rigid-tendon forces from the muscle paths at the
 trial's kinematics, and the activations minimizing Σ a² with Rᵀ(F_active ⊙ a + F_passive) + r = τ_ID, bounded by
 [EMG − w, EMG + w] ∩ [0.02, 1] for muscles with EMG (w = ``controller.so.bound_width``, 0.1) and [0.02, 1]
-otherwise, with heavily weighted reserves r (``drake_limb.optimization.static_optimization``). The result is a
+otherwise (EMG normalised to the trial's peak, or with per-channel gains calibrated against a minimum-effort SO on
+``controller.emg.calibration_window``: ``controller.emg.normalization``), with heavily weighted reserves r (``drake_limb.optimization.static_optimization``). The result is a
 ``SimulationLog`` whose motion is the trial's, so it is written, summarized and compared like a simulation.
 The per-frame maths is ``drake_limb.controllers.force_table.emg_assisted_forces``; step 2 (the forces driving the
 contact knee with flexion prescribed, controller kind ``force_driven``) is wired in ``drake_limb.diagrams``
@@ -17,8 +18,7 @@ import time as wall
 
 import numpy as np
 
-from drake_limb.diagrams import load_model_and_trial
-from drake_limb.emg.muscle_signals import emg_excitations
+from drake_limb.diagrams import emg_so_inputs, load_model_and_trial
 from drake_limb.controllers.force_table import emg_assisted_forces
 from drake_limb.muscles.contraction import MuscleArrays
 from drake_limb.muscles.paths import MusclePaths
@@ -44,11 +44,7 @@ def run_emg_assisted_so(scenario: Scenario) -> SimulationLog:
     tracked = model.tracked_coordinates
     vi = [limb.v_index(c) for c in tracked]
     names = [m.name for m in description.muscles]
-    u = None
-    if scenario.get("controller.emg.file") is not None:
-        u = emg_excitations(times, names, scenario.path("controller.emg.file"), scenario.get("controller.emg.map"),
-                            time_offset=scenario.number("controller.emg.time_offset"))
-    d = emg_assisted_forces(paths, arrays, q, v, tau[:, vi], vi, excitations=u,
+    d = emg_assisted_forces(paths, arrays, q, v, tau[:, vi], vi, **emg_so_inputs(scenario, times, names),
                             bound_width=scenario.number("controller.so.bound_width"),
                             reserve_weight=scenario.number("controller.so.reserve_weight", positive=True),
                             time=times, muscles=names, coordinates=tracked)
@@ -64,4 +60,6 @@ def run_emg_assisted_so(scenario: Scenario) -> SimulationLog:
         prescribed_actuation=tau[:, pv], grf=trial.grf_at(times), pcsa=model.pcsa(),
         body_weight=model.mass * 9.80665, wall_time=wall.perf_counter() - start_wall,
         extra={"static_optimization": {"frames": int(len(times)), "failed_frames": int((~so.success).sum()),
-                                       "frames_with_reserves": int(len(so.reserve_frames))}})
+                                       "frames_with_reserves": int(len(so.reserve_frames)),
+                                       "emg_normalization": scenario.get("controller.emg.normalization"),
+                                       **({"emg_calibration": d.calibration.summary()} if d.calibration else {})}})

@@ -99,3 +99,30 @@ def test_strategy_b_on_the_contact_knee_tracks_with_the_patella_following_its_tr
     assert medial[-1] > 50.0 and lateral[-1] > 50.0
     # Muscles with EMG are driven by it: some carry force beyond passive (feedforward + trim, no push).
     assert log.tendon_force.min() >= 0.0 and log.tendon_force.max() > 100.0
+
+
+def _table(d, name, times):
+    source = d.diagram.GetSubsystemByName(name)
+    context = d.diagram.CreateDefaultContext()
+    out = []
+    for t in times:
+        context.SetTime(t)
+        out.append(source.get_output_port().Eval(source.GetMyContextFromRoot(context)).copy())
+    return np.array(out)
+
+
+@needs_data
+@pytest.mark.filterwarnings("ignore")
+def test_force_driven_mode_with_calibrated_emg_gains_balances_the_moments_with_small_reserves():
+    """The contact-knee SO table with calibrated EMG gains (window inside the run; diagram built, not simulated):
+    its muscles carry the inverse-dynamics moments nearly without reserves (with trial-peak bands the same frames
+    need reserves of the order of the moments themselves: benchmarks/strategy_d_normalization.py)."""
+    cal = load_scenario(ROOT / "diagrams/gait_ps_ss1_contact_d_calibrated.yaml",
+                        {"trial.end": 0.1, "controller.emg.calibration_window": [0.0, 0.1]})  # PS ss1 starts at 0
+    t = np.linspace(0.0, 0.1, 5)
+    d = MakeLimbDiagram(cal)
+    reserves, moments = _table(d, "so_reserve_moments", t), _table(d, "inverse_dynamics_moments", t)
+    activation = _table(d, "so_activation", t)
+    assert np.abs(moments).sum() > 100.0  # early stance: real moments to balance
+    assert np.abs(reserves).sum() < 0.02 * np.abs(moments).sum(), (reserves, moments)
+    assert np.all(activation >= 0.02 - 1e-9) and np.all(activation <= 1.0 + 1e-9)
