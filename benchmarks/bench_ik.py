@@ -48,11 +48,11 @@ from drake_limb.kinematics.markers import MARKER_DIR, RIGHT_LIMB, MarkerSet, loa
 from drake_limb.kinematics.trc import read_trc  # noqa: E402
 from drake_limb.model.limb_model import load_limb_model  # noqa: E402
 
-DATA = Path("/work/shared/data/opensim_subject01_walk")
+DATA = ROOT.parent / "shared/data/opensim_subject01_walk"
 OSIM = ROOT / "models/gait2392_subject01/subject01_simbody.osim"
 WALK = DATA / "experimental/subject01_walk.trc"
 REF = DATA / "gait2392/subject01_walk1_ik.mot"
-DM = Path("/work/shared/data/grand_challenge_DM_sixth_jam/experimental_data/motion_analysis")
+DM = ROOT.parent / "shared/data/grand_challenge_DM_sixth_jam/experimental_data/motion_analysis"
 SUBTALAR = np.deg2rad(5.0433832)   # the shipped file holds subtalar at this constant and mtp at 0
 COMPARED = ("pelvis_tilt", "pelvis_list", "pelvis_rotation", "hip_flexion_r", "hip_adduction_r", "hip_rotation_r",
             "knee_angle_r", "ankle_angle_r")

@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from drake_limb.errors import InputError
+from tests.paths import SHARED_DATA
 
 ROOT = Path(__file__).resolve().parents[2]
 SHOE = ROOT / "models/shoes/gait2392_subject01_right.yaml"
@@ -219,6 +220,8 @@ def test_prescribed_feedforward_adds_to_drakes_pd_actuator():
     assert not np.allclose(u, -kp_kd, atol=0.1)         # (the feed-forward is not dropped)
 
 
+@pytest.mark.skipif(not (SHARED_DATA / "grand_challenge_PS_fifth_modenese").exists(),
+                    reason="shared Grand Challenge data not beside the repo")
 def test_ps_shoe_covers_the_measured_cop_path_in_the_foot_frame():
     """PS's shoe (models/shoes/gc5_ps_left.yaml) against the trial: the measured CoP (loads > 0.3 BW), expressed in
     calcn_l through the IK kinematics, lies on the sole outline and its lateral mean is within 10 mm of the soles'

@@ -11,13 +11,14 @@ import pytest
 from drake_limb.errors import InputError
 from drake_limb.kinematics.markers import MARKER_DIR, MarkerSet, load_marker_set, read_osim_markers
 from drake_limb.kinematics.trc import read_trc, write_trc
+from tests.paths import SHARED_DATA
 
 ROOT = Path(__file__).resolve().parents[2]
 DM_DIR = ROOT.parent / "shared/data/grand_challenge_DM_sixth_jam"
 MA = DM_DIR / "experimental_data/motion_analysis"
 SMOOTH = MA / "DM_smooth1_new.trc"
 HINGE = ROOT / "models/dm_right_hinge/limb.yaml"
-S01 = Path("/work/shared/data/opensim_subject01_walk")
+S01 = SHARED_DATA / "opensim_subject01_walk"
 needs_dm = pytest.mark.skipif(not SMOOTH.is_file(), reason="shared Grand Challenge DM data not beside the repo")
 
 

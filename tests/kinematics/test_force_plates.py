@@ -1,7 +1,6 @@
 """Force plates from c3d: the Grand Challenge PS trial against the dataset authors' GRF .mot, plate types 1-4 from
 known wrenches, the writer read back by load_trial, and bad input."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,8 +9,9 @@ from drake_limb.errors import InputError
 from drake_limb.kinematics.force_plates import (align_to_trc, cop_and_free_moment, free_moment_wrench,
                                                 kistler_wrench, read_force_plates, rotation_from_spec,
                                                 surface_moment, write_grf_mot)
+from tests.paths import SHARED_DATA
 
-PS = Path("/work/shared/data/grand_challenge_PS_fifth_modenese")
+PS = SHARED_DATA / "grand_challenge_PS_fifth_modenese"
 C3D, TRC, MOT = PS / "c3d/PS_ngait_og_ss1.c3d", PS / "trc/PS_ngait_og_ss1.trc", PS / "ExternalLoads/PS_ngait_og_ss1_kinetics.mot"
 needs_ps = pytest.mark.skipif(not C3D.is_file(), reason="Grand Challenge PS data not available")
 # The authors' table is reproduced by a 2nd-order zero-lag Butterworth at 45.5 Hz run over the .trc window only

@@ -1,6 +1,5 @@
 """Motion-capture front end: .trc reading, marker sets, marker IK against OpenSim, static-trial scaling."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -8,8 +7,9 @@ import pytest
 from drake_limb.errors import InputError
 from drake_limb.kinematics.markers import (MARKER_DIR, RIGHT_LIMB, MarkerSet, load_marker_set, read_osim_markers)
 from drake_limb.kinematics.trc import read_trc, write_trc
+from tests.paths import SHARED_DATA
 
-DATA = Path("/work/shared/data/opensim_subject01_walk")
+DATA = SHARED_DATA / "opensim_subject01_walk"
 WALK, STATIC = DATA / "experimental/subject01_walk.trc", DATA / "experimental/subject01_static.trc"
 OSIM_IK = DATA / "gait2392/subject01_walk1_ik.mot"
 GENERIC = DATA / "gait2392/gait2392_thelen2003muscle.osim"

@@ -2,7 +2,6 @@
 on the static trial (OpenSim's MarkerPlacer)."""
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,8 +9,9 @@ import pytest
 from drake_limb.kinematics.markers import (MARKER_DIR, RAJAGOPAL_GENERIC, RAJAGOPAL_LANDMARKS, RIGHT_LIMB, MarkerSet,
                                            load_marker_set, read_osim_markers)
 from drake_limb.kinematics.trc import read_trc
+from tests.paths import SHARED_DATA
 
-STATIC = Path("/work/shared/data/opensim_subject01_walk/experimental/subject01_static.trc")
+STATIC = SHARED_DATA / "opensim_subject01_walk/experimental/subject01_static.trc"
 pytestmark = pytest.mark.skipif(not (STATIC.is_file() and RAJAGOPAL_GENERIC.is_file()), reason="data not available")
 LOCK = {"subtalar_angle_r": 0.0, "mtp_angle_r": 0.0}
 # OpenSim 4.6 ScaleTool on the same inputs (python benchmarks/bench_ik.py --scaling, "opensim" entry): its measured

@@ -7,8 +7,9 @@ import pytest
 
 from drake_limb.errors import InputError
 from drake_limb.io.osim_ligaments import ligament_groups, read_ligaments
+from tests.paths import SHARED_DATA
 
-DATA = Path("/work/shared/data")
+DATA = SHARED_DATA
 LENHART = DATA / "opensim_jam_lenhart2015_knee" / "lenhart2015.osim"
 DM = DATA / "grand_challenge_DM_sixth_jam" / "DM.osim"
 needs_data = pytest.mark.skipif(not (LENHART.is_file() and DM.is_file()), reason="OpenSim-JAM models not present")

@@ -63,6 +63,7 @@ def test_calibrated_normalization_scales_the_bands_and_needs_fewer_reserves():
     assert _reserve_rms(log).sum() < 0.5 * _reserve_rms(peak).sum(), (_reserve_rms(log), _reserve_rms(peak))
 
 
+@pytest.mark.skipif(not SHARED.exists(), reason="shared Grand Challenge data not beside the repo")
 def test_calibrated_normalization_needs_a_window():
     with pytest.raises(InputError, match="calibration_window"):
         load_scenario(ROOT / "diagrams/gait_ps_ss1_d_calibrated.yaml", {"controller.emg.calibration_window": None})
