@@ -8,20 +8,26 @@ Residual (generalized forces of the tracked coordinates T, all terms in N·m or 
 The multibody part is Drake's ``CalcInverseDynamics`` on the continuous float plant with gravity
 (``CalcForceElementsContribution``) and the measured ground force (``add_ground_force``), exactly as
 ``drake_limb.plant.inverse_dynamics``; optionally also the model's smooth sphere–half-space contact forces F_s(q, v)
-(``smooth_contact.PlantContacts``: OpenSim's SmoothSphereHalfSpaceForce), added to the same ``MultibodyForces`` so
-that the finite-difference partials below cover them. Only the tracked entries of q, v, v̇ are decision variables; the others
-(prescribed coordinates) are given per knot.
+(``smooth_contact.PlantContacts``: OpenSim's SmoothSphereHalfSpaceForce) as their generalized force τ_c(q, v) =
+Σ J_Pᵀ F_s with its own partials (``PlantContacts.evaluate``: ∂/∂v analytic, ∂/∂q by central differences of the
+kinematics through the batched force law), cached per state and shared with the GRF tracking cost. Only the tracked
+entries of q, v, v̇ are decision variables; the others (prescribed coordinates) are given per knot.
 
 Jacobian (how, stated):
-- ∂e/∂v̇_T = M_TT (exact, ``CalcMassMatrix``); ∂e/∂q_T, ∂e/∂v_T of the multibody part: central finite differences
-  of the float inverse dynamics (step 1e-6). Measured on the 13-DOF gait2392 leg: one float ID 10 µs, so the 12
+- ∂e/∂v̇_T = M_TT (exact, ``CalcMassMatrix``); ∂e/∂q_T, ∂e/∂v_T of the multibody part without the contacts:
+  central finite differences of the float inverse dynamics (step 1e-6); the contacts' part from ``PlantContacts``. Measured on the 13-DOF gait2392 leg: one float ID 10 µs, so the 12
   evaluations cost 0.12 ms per knot; the AutoDiff plant (``ToAutoDiffXd``) took 0.50 ms for one ID with 39
   derivatives and agreed with the finite differences to 1e-9 N·m (max entry 62). Finite differences are kept:
   as fast, and the GRF helper stays float.
 - muscle part: chain rule with ∂l_MT/∂q = ∂l_MT/∂v from ``MusclePaths`` (analytic), the analytic curve
   derivatives (``partials.rigid_tendon_force_partials``), and ∂(∂l_MT/∂v)/∂q_T (the moment arms' change, needed
   for ∂τ_muscle/∂q and ∂v_MT/∂q) by forward differences of ``MusclePaths.evaluate`` (step 1e-6 rad; one path
-  evaluation costs 0.25 ms, so 3 more per knot instead of 6 for central differences; error ~1e-6 relative):
+  evaluation costs 0.25 ms, so forward rather than central differences; error ~1e-6 relative). Only coordinates a
+  muscle's path depends on are perturbed, and coordinates no muscle shares are perturbed together in one
+  evaluation (column grouping, Curtis–Powell–Reid): a path depends on coordinate j iff j's joint moves some but not
+  all of the bodies of its points and wrap surfaces, or j drives one of its moving / conditional points or a coupled
+  offset of its bodies (``path_dependencies``); the others give exactly zero. On the 2-D walking model: 3 path
+  evaluations per knot instead of 10.
       ∂τ_m/∂q_j = −(∂D/∂q_j)ᵀ F − Dᵀ (∂F/∂l ⊙ D_j + ∂F/∂v_MT ⊙ (∂D/∂q_j) v),   D = ∂l_MT/∂v
       ∂τ_m/∂v_j = −Dᵀ (∂F/∂v_MT ⊙ D_j),  ∂τ_m/∂a = −Dᵀ diag(∂F/∂a).
   Every joint is single-axis, so q̇ = v and ∂/∂q_j = ∂/∂v_j for the same coordinate.
@@ -49,6 +55,56 @@ class KnotResidual(NamedTuple):
     muscle_moment: np.ndarray    # τ_muscle (k,)
     muscle_force: np.ndarray     # F_T (n,)
     norm_fiber_length: np.ndarray
+
+
+def path_dependencies(plant, paths, tracked_q) -> list[np.ndarray]:
+    """Per tracked coordinate (position indices ``tracked_q``), the muscles whose path geometry (length and
+    ∂l_MT/∂v) depends on it (module docstring); every muscle for every coordinate when ``paths`` lacks the
+    description (``muscles``)."""
+    muscles = getattr(paths, "muscles", None)
+    n = len(muscles) if muscles is not None else paths.num_muscles
+    if muscles is None:
+        return [np.arange(n) for _ in tracked_q]
+    coupled = getattr(paths, "_coupled_offsets", None) or {}
+    by_position = {}
+    for j in plant.GetJointIndices():
+        joint = plant.get_joint(j)
+        for d in range(joint.num_positions()):
+            by_position[joint.position_start() + d] = joint
+    name_of = {joint.position_start(): joint.name() for joint in by_position.values()}
+    out = []
+    for qi in tracked_q:
+        joint = by_position[int(qi)]
+        moved = {plant.get_body(b).name() for b in plant.GetBodiesKinematicallyAffectedBy([joint.index()])}
+        coordinate = name_of.get(int(qi))
+        rows = []
+        for m, muscle in enumerate(muscles):
+            bodies = {p.body for p in muscle.path} | {w.body for w in getattr(muscle, "wraps", ())}
+            inside = bodies & moved
+            drives = any(p.coordinate == coordinate for p in muscle.path) or any(
+                c.coordinate == coordinate and bodies & set(c.bodies) for c in coupled.values())
+            if (inside and inside != bodies) or drives:
+                rows.append(m)
+        out.append(np.array(rows, dtype=int))
+    return out
+
+
+def column_groups(dependencies) -> list[list[int]]:
+    """Greedy grouping of columns (coordinates) whose row sets (muscles) are pairwise disjoint; empty columns are
+    left out (their derivative is zero)."""
+    groups, used = [], []
+    for j, rows in enumerate(dependencies):
+        if not len(rows):
+            continue
+        for g, taken in zip(groups, used):
+            if not taken & set(rows.tolist()):
+                g.append(j)
+                taken |= set(rows.tolist())
+                break
+        else:
+            groups.append([j])
+            used.append(set(rows.tolist()))
+    return groups
 
 
 class KnotDynamics:
@@ -80,13 +136,29 @@ class KnotDynamics:
         self._h, self._hp = fd_step, path_fd_step
         self.contacts = contacts
         self.fiber_damping = None if fiber_damping is None else np.asarray(fiber_damping, dtype=float)
+        if paths is not None:
+            self.path_rows = path_dependencies(plant, paths, self.qi)
+            self.path_groups = column_groups(self.path_rows)
+        else:
+            self.path_rows, self.path_groups = [], []
 
     @property
     def k(self) -> int:
         return len(self.tracked)
 
-    def inverse_dynamics(self, q, v, vdot, grf_row=None) -> np.ndarray:
-        """Full generalized forces M v̇ + C − τ_g − J_footᵀ F_GRF (nv,)."""
+    def jacobian_pattern(self) -> list[tuple[int, int]]:
+        """Structural nonzeros (row, column) of the residual's Jacobian w.r.t. [q_T, v_T, v̇_T, a, r]: dense in q, v,
+        v̇; ∂e_j/∂a_m only for the muscles whose path depends on coordinate j (``path_dependencies``: elsewhere
+        the moment arm is 0); ∂e/∂r = −I."""
+        k, n = self.k, self.n_muscles
+        pattern = [(i, j) for i in range(k) for j in range(3 * k)]
+        for j in range(k):
+            pattern += [(j, 3 * k + int(m)) for m in (self.path_rows[j] if n else ())]
+            pattern.append((j, 3 * k + n + j))
+        return pattern
+
+    def _multibody(self, q, v, vdot, grf_row=None) -> np.ndarray:
+        """M v̇ + C − τ_g − J_footᵀ F_GRF (nv,), without the smooth contacts."""
         plant, ctx, forces = self.plant, self._context, self._forces
         plant.SetPositions(ctx, q)
         plant.SetVelocities(ctx, v)
@@ -94,15 +166,25 @@ class KnotDynamics:
         plant.CalcForceElementsContribution(ctx, forces)
         if self._body is not None and grf_row is not None:
             add_ground_force(plant, ctx, self._body, grf_row, forces)
-        if self.contacts is not None:
-            self.contacts.add_in_forces(ctx, forces)
         return plant.CalcInverseDynamics(ctx, vdot, forces)
 
+    def contact_state(self, q, v, derivatives: bool = False):
+        """``PlantContacts.evaluate`` at full plant vectors q, v, partials w.r.t. the tracked coordinates (cached)."""
+        return self.contacts.evaluate(q, v, (self.qi, self.vi), derivatives=derivatives, step=self._h)
+
+    def inverse_dynamics(self, q, v, vdot, grf_row=None) -> np.ndarray:
+        """Full generalized forces M v̇ + C − τ_g − J_footᵀ F_GRF − τ_contacts (nv,)."""
+        tau = self._multibody(q, v, vdot, grf_row)
+        if self.contacts is not None:
+            tau = tau - self.contact_state(q, v).tau
+        return tau
+
     def contact_forces(self, q, v):
-        """[(force on sphere (3,), point (3,))] per contact at full plant vectors q, v (``PlantContacts.forces``)."""
-        self.plant.SetPositions(self._context, q)
-        self.plant.SetVelocities(self._context, v)
-        return self.contacts.forces(self._context)
+        """[(force on sphere (3,), point (3,)) or None (sphere > 0.1 m off)] per contact at full plant vectors q, v."""
+        st = self.contact_state(np.asarray(q, dtype=float), np.asarray(v, dtype=float))
+        active = set(st.active.tolist())
+        return [(st.force[s].copy(), st.point[s].copy()) if s in active else None
+                for s in range(len(self.contacts.contacts))]
 
     def _muscles(self, q, v, a):
         g = self.paths.evaluate(q, v)
@@ -114,7 +196,10 @@ class KnotDynamics:
         reserves r (k,)."""
         q, v, vdot = (np.array(x, dtype=float) for x in (q, v, vdot))
         qi, vi, k = self.qi, self.vi, self.k
-        tau = self.inverse_dynamics(q, v, vdot, grf_row)
+        contact = self.contact_state(q, v, derivatives=jacobian) if self.contacts is not None else None
+        tau = self._multibody(q, v, vdot, grf_row)
+        if contact is not None:
+            tau = tau - contact.tau
         id_T = tau[vi]
         n = self.n_muscles
         if n:
@@ -132,12 +217,15 @@ class KnotDynamics:
         for j in range(k):
             dq = np.zeros_like(q)
             dq[qi[j]] = h
-            J_q[:, j] = (self.inverse_dynamics(q + dq, v, vdot, grf_row)[vi]
-                         - self.inverse_dynamics(q - dq, v, vdot, grf_row)[vi]) / (2 * h)
+            J_q[:, j] = (self._multibody(q + dq, v, vdot, grf_row)[vi]
+                         - self._multibody(q - dq, v, vdot, grf_row)[vi]) / (2 * h)
             dv = np.zeros_like(v)
             dv[vi[j]] = h
-            J_v[:, j] = (self.inverse_dynamics(q, v + dv, vdot, grf_row)[vi]
-                         - self.inverse_dynamics(q, v - dv, vdot, grf_row)[vi]) / (2 * h)
+            J_v[:, j] = (self._multibody(q, v + dv, vdot, grf_row)[vi]
+                         - self._multibody(q, v - dv, vdot, grf_row)[vi]) / (2 * h)
+        if contact is not None:
+            J_q -= contact.d_tau_dq[vi]
+            J_v -= contact.d_tau_dv[vi]
         self.plant.SetPositions(self._context, q)
         J_vdot = self.plant.CalcMassMatrix(self._context)[np.ix_(vi, vi)]
         J_a = np.zeros((k, n))
@@ -145,13 +233,22 @@ class KnotDynamics:
             DT = D[:, vi]                       # (n, k)
             J_a = DT.T * p.d_activation[None, :]   # ∂e/∂a = −∂τ_m/∂a = Dᵀ diag(∂F/∂a)
             hp = self._hp
-            for j in range(k):
+            dDs = [None] * k                     # ∂D/∂q_j (n, nv), forward differences; None: zero
+            for group in self.path_groups:
                 dq = np.zeros_like(q)
-                dq[qi[j]] = hp
-                dD = (self.paths.evaluate(q + dq).dl_dv - D) / hp   # ∂D/∂q_j (n, nv), forward difference
-                dF = p.d_length * D[:, vi[j]] + p.d_speed * (dD @ v)
-                dtau_m = -dD[:, vi].T @ p.force - DT.T @ dF
+                dq[qi[group]] = hp
+                Dp = self.paths.evaluate(q + dq).dl_dv
+                for j in group:
+                    rows = self.path_rows[j]
+                    dD = np.zeros_like(D)
+                    dD[rows] = (Dp[rows] - D[rows]) / hp
+                    dDs[j] = dD
+            for j in range(k):
+                dF = p.d_length * D[:, vi[j]]
+                dtau_m = -DT.T @ dF
+                if dDs[j] is not None:
+                    dD = dDs[j]
+                    dtau_m = dtau_m - dD[:, vi].T @ p.force - DT.T @ (p.d_speed * (dD @ v))
                 J_q[:, j] -= dtau_m
                 J_v[:, j] -= -DT.T @ (p.d_speed * D[:, vi[j]])
-            self.paths.evaluate(q, v)  # leave the paths' cache at the knot
         return KnotResidual(value, J_q, J_v, J_vdot, J_a, id_T, tau_m, force, nfl)

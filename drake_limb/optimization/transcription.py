@@ -22,7 +22,12 @@ Prescribed coordinates are not variables: their q, v, v̇ per knot are given (kn
 their equations of motion are not enforced (the prescribed motion supplies whatever they need, reported).
 
 Constraint Jacobians are hand-assembled (``KnotDynamics``, ``partials``) and handed to Drake through AutoDiffXd
-outputs: a Python constraint evaluates floats, then returns value + J·(input derivatives).
+outputs: a Python constraint evaluates floats, then returns value + J·(input derivatives). Their structural zeros
+are declared (``SetGradientSparsityPattern``: the activation defects are diagonal per muscle, the dynamics rows
+depend only on the muscles crossing their coordinate), so the solvers see 6125 instead of 22958 Jacobian nonzeros
+on the 13-knot Moco walking problem. The GRF cost and the dynamics constraint of a knot share one cached contact
+evaluation with its partials (``PlantContacts.evaluate``; Drake evaluates costs and constraints separately).
+IPOPT option ``spral_scaling = mc64`` (see ``_options``).
 The dynamics residual enters scaled by 1/torque_scale; violations are reported unscaled [N·m].
 """
 
@@ -214,12 +219,15 @@ class TrapezoidalTracking:
             vars_ = np.concatenate([self.A[i], self.U[i], self.A[i + 1], self.U[i + 1]])
             b = prog.AddConstraint(self._activation_defect(i), np.zeros(n), np.zeros(n), vars_,
                                    description=f"activation_defect_{i}")
+            # row m depends on a_i[m], u_i[m], a_{i+1}[m], u_{i+1}[m] only (diagonal blocks)
+            b.evaluator().SetGradientSparsityPattern([(m, c * n + m) for m in range(n) for c in range(4)])
             self._bindings.append(("activation_defect", i, b, 1.0, self.muscles))
         # Implicit dynamics per knot.
         for i in range(N):
             vars_ = np.concatenate([self.Q[i], self.V[i], self.Vd[i], self.A[i], self.R[i]])
             b = prog.AddConstraint(self._dynamics(i), np.zeros(k), np.zeros(k), vars_,
                                    description=f"dynamics_{i}")
+            b.evaluator().SetGradientSparsityPattern(dynamics.jacobian_pattern())
             self._bindings.append(("dynamics", i, b, self.torque_scale, dynamics.tracked))
 
         # Bounds.
@@ -322,29 +330,26 @@ class TrapezoidalTracking:
 
     def contact_group_forces(self, q_full, v_full) -> np.ndarray:
         """(G, 3) summed contact force on the spheres of each group [N] at full plant vectors."""
-        per = self.dyn.contact_forces(q_full, v_full)
-        return np.array([np.sum([per[j][0] for j in g if per[j] is not None] or [np.zeros(3)], axis=0)
-                         for g in self.grf_groups])
+        st = self.dyn.contact_state(np.asarray(q_full, dtype=float), np.asarray(v_full, dtype=float))
+        return np.array([st.force[g].sum(axis=0) for g in self.grf_groups]).reshape(-1, 3)
 
-    def grf_cost(self, i, x, gradient=True, step=1e-6):
-        """w_i w_F/(m g) Σ_g |P(F_g − F_ref)|² at knot i for x = [q_i, v_i] (tracked), and its gradient (central
-        differences of the float contact forces, step 1e-6)."""
+    def grf_cost(self, i, x, gradient=True):
+        """w_i w_F/(m g) Σ_g |P(F_g − F_ref)|² at knot i for x = [q_i, v_i] (tracked), and its gradient
+        2 w_i w_F/(m g) Σ_g (P(F_g − F_ref))ᵀ P [∂F_g/∂q, ∂F_g/∂v] from the contact partials of
+        ``KnotDynamics.contact_state`` (the same cached evaluation as the knot's dynamics constraint)."""
         k = self.k
         scale = self.quad_weights[i] * self.weights.grf_tracking / self.grf_normalization
-
-        def value(xx):
-            qf, vf, _ = self._plant_vectors(i, xx[:k], xx[k:], np.zeros(k))
-            err = (self.contact_group_forces(qf, vf) - self.grf_reference[i]) @ self.grf_projection.T
-            return scale * float(np.sum(err * err))
-
-        c = value(x)
+        qf, vf, _ = self._plant_vectors(i, x[:k], x[k:], np.zeros(k))
+        st = self.dyn.contact_state(qf, vf, derivatives=gradient)
+        P = self.grf_projection
+        err = (np.array([st.force[g].sum(axis=0) for g in self.grf_groups]) - self.grf_reference[i]) @ P.T
+        c = scale * float(np.sum(err * err))
         if not gradient:
             return c, None
-        g = np.empty(2 * k)
-        for j in range(2 * k):
-            d = np.zeros(2 * k)
-            d[j] = step
-            g[j] = (value(x + d) - value(x - d)) / (2 * step)
+        g = np.zeros(2 * k)
+        for e, members in zip(err, self.grf_groups):
+            dF = np.concatenate([st.d_force_dq[members].sum(axis=0), st.d_force_dv[members].sum(axis=0)], axis=1)
+            g += 2 * scale * (e @ P) @ dF
         return c, g
 
     def _grf_cost(self, i):
@@ -427,6 +432,9 @@ class TrapezoidalTracking:
             opts.SetOption(sid, "output_file", str(log))
             opts.SetOption(sid, "file_print_level", 3)
             opts.SetOption(sid, "mu_strategy", "adaptive")
+            # Drake's IPOPT factorizes with SPRAL, whose default matching-based scaling took 87 % of the IPOPT
+            # time on the Moco walking problem (0.27 s per iteration at 13 knots); MC64 scaling: 8x faster.
+            opts.SetOption(sid, "spral_scaling", "mc64")
         return opts
 
     @staticmethod
