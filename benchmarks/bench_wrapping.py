@@ -1,12 +1,17 @@
 """Cost of one MusclePaths.evaluate with and without wrapping surfaces (Rajagopal 2016 cylinders, Lenhart 2015
-ellipsoids; hip muscles on pelvis + femur). Run: python benchmarks/bench_wrapping.py"""
+ellipsoids; hip muscles on pelvis + femur), and on the DM hinge limb (19 muscles, 7 wrapping ellipsoids, 4
+cylinders) along consecutive IK poses of DM smooth1. Run: python benchmarks/bench_wrapping.py"""
 
 import dataclasses
 import time
 
 import numpy as np
 
+from pathlib import Path
+
 from drake_limb.io.osim import read_osim
+from drake_limb.io.storage import read_storage
+from drake_limb.model.limb_model import load_limb_model
 from drake_limb.muscles.paths import MusclePaths
 from drake_limb.plant.limb_plant import AddLimbPlant
 
@@ -30,7 +35,41 @@ def bench(paths, poses, repeat=3):
     return best
 
 
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def dm_case(n_poses=120):
+    """DM hinge limb along the first ``n_poses`` frames of the smooth1 IK (120 Hz): all 19 muscles."""
+    limb = load_limb_model(ROOT / "models/dm_right_hinge/limb.yaml")
+    d = limb.description
+    lp = AddLimbPlant(None, d, time_step=0.0, coupled_reference=limb.coupled_reference, position_limits=False)
+    st = read_storage(ROOT / "models/dm_right_hinge/ik/DM_smooth1_ik.mot")
+    q0 = lp.plant.GetPositions(lp.plant.CreateDefaultContext())
+    poses = []
+    for row in st.data[:n_poses]:
+        q = q0.copy()
+        for c in d.independent_coordinates:
+            if c.name in st.columns:
+                x = row[st.columns.index(c.name)]
+                q[lp.q_index(c.name)] = np.radians(x) if (st.in_degrees and c.is_rotation) else x
+        poses.append(q)
+    wrapped = MusclePaths(lp.plant, d.muscles, lp.coupled_offsets)
+    cylinders = MusclePaths(lp.plant, tuple(dataclasses.replace(m, wraps=tuple(w for w in m.wraps
+                                                                               if w.kind == "cylinder"))
+                                            for m in d.muscles), lp.coupled_offsets)
+    wrapped.evaluate(poses[0]), cylinders.evaluate(poses[0])  # set-up on first use
+    t_w = bench(wrapped, poses[1:], repeat=1)
+    t_c = bench(cylinders, poses[1:], repeat=1)
+    print(f"dm_right_hinge (7 ellipsoid + 4 cylinder wraps, {n_poses - 1} consecutive IK poses of smooth1): "
+          f"cylinders only {t_c * 1e3:.3f} ms, all wraps {t_w * 1e3:.3f} ms per evaluate")
+
+
 def main():
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--dm-poses", type=int, default=120, help="consecutive DM IK frames (default 120)")
+    dm_case(parser.parse_args().dm_poses)
     for label, (path, muscles) in CASES.items():
         d = read_osim(path, body_map={"pelvis": "pelvis", "femur_r": "femur_r"}, muscles=muscles)
         lp = AddLimbPlant(None, d, time_step=0.0)

@@ -11,7 +11,9 @@ Geometry of one path segment P → S over one surface, in the surface frame (``w
   are parametrized on the "horizon" circles of P and S (tangency is affine-invariant, so in the unit-sphere
   coordinates y = diag(a,b,c)⁻¹ x the horizon of P is the circle y·ỹ_P = 1 of the unit sphere), the surface part is
   a 24-chord polyline on the ellipsoid, and the length |P−T₁| + √(M Σ|d_k|²) + |T₂−S| is minimized (the
-  √(M·energy) form keeps the chords equal, so they cannot collapse into one chord through the body). OpenSim's
+  √(M·energy) form keeps the chords equal, so they cannot collapse into one chord through the body) by Newton's
+  method with the analytic Hessian (``_geodesic_newton``), warm-started from the previous surface path of the same
+  wrap (``wrap_path``'s cache; a simulation moves continuously) or else from the great circle. OpenSim's
   WrapEllipsoid instead keeps the path in one plane (P, S and a point c₁ picked by the hybrid/midpoint/axial
   heuristic), so its path is a little longer than the geodesic; the difference is measured in the tests.
 
@@ -46,7 +48,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.math import RigidTransform, RotationMatrix
-from scipy.optimize import minimize
+from scipy.linalg.lapack import dpotrf as _dpotrf
+from scipy.linalg.lapack import dpotrs as _dpotrs
 
 from drake_limb.errors import InputError
 from drake_limb.model.description import WrapSurface
@@ -222,23 +225,142 @@ def wrap_sphere(p, s, radius: float, quadrant: str = "all") -> SegmentWrap:
     return SegmentWrap(status, t1, t2, float(radius * theta))
 
 
-def wrap_ellipsoid(p, s, radii, quadrant: str = "all", chords: int = ELLIPSOID_CHORDS,
-                   tol: float = 1e-11, init: np.ndarray | None = None) -> SegmentWrap:
-    """Geodesic wrapping path from p to s (surface frame) over the ellipsoid Σ (x_i/radii_i)² = 1 (module docstring).
+def _on_horizon(A, h, phi):
+    """Point of the horizon circle h = (centre, radius, h1, h2) (unit-sphere coordinates) at angle phi, mapped to
+    the ellipsoid x = A·y, with its first and second derivatives in phi."""
+    c, rho, h1, h2 = h
+    cs, sn = np.cos(phi), np.sin(phi)
+    return A * (c + rho * (cs * h1 + sn * h2)), A * rho * (cs * h2 - sn * h1), -A * rho * (cs * h1 + sn * h2)
 
-    ``init``: a previous ``SegmentWrap.surface_path`` to start from (same side of the surface; speeds up a
-    sequence of nearby configurations several-fold)."""
-    p, s = np.asarray(p, dtype=float), np.asarray(s, dtype=float)
-    k = 3.0 / float(np.sum(radii))  # work in units of the mean semi-axis, as OpenSim does
-    A = np.asarray(radii, dtype=float) * k
-    P, S = p * k, s * k
-    yp, ys = P / A, S / A
-    if yp @ yp - 1 < -1e-4 or ys @ ys - 1 < -1e-4:
-        return SegmentWrap(INSIDE)
-    if not _crosses(P, S, A):
-        return SegmentWrap(NO_WRAP)
-    # Side: OpenSim's c1 (midpoint method, radially projected in unit-sphere coordinates), flipped into the
-    # active half for a quadrant.
+
+def _cross(a, b):
+    """Row-wise cross product of (k, 3) arrays (np.cross without its axis handling, which dominates here)."""
+    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+
+
+def _tangent_basis(Y):
+    """Orthonormal bases (k, 3, 2) of the tangent planes of the unit sphere at the rows of Y (k, 3)."""
+    e = np.zeros_like(Y)
+    e[np.arange(len(Y)), np.argmin(np.abs(Y), axis=1)] = 1.0
+    b1 = _cross(Y, e)
+    b1 /= np.sqrt(np.einsum("ij,ij->i", b1, b1))[:, None]
+    return np.stack([b1, _cross(Y, b1)], axis=2)
+
+
+def _geodesic_objective(phi, Y, P, S, A, hp, hs, m, order: int, tol: float = -1.0):
+    """The polyline objective of ``_geodesic_newton`` at (phi, Y): f (order 0); f, gradient (2(m+1),) and the
+    tangent bases (order 1); and the Hessian (2(m+1), 2(m+1)) (order 2; None when |gradient|_∞ < tol, i.e. at a
+    converged point). Parameters per node k = 0 … m: the horizon angle (and a dummy) at the end nodes, the
+    tangent-plane coordinates α_k of y_k at the inner ones."""
+    x1, dx1, ddx1 = _on_horizon(A, hp, phi[0])
+    x2, dx2, ddx2 = _on_horizon(A, hs, phi[1])
+    X = np.vstack([x1, A * Y, x2])
+    D = X[1:] - X[:-1]
+    L = np.sqrt(m * np.einsum("ij,ij->", D, D))
+    a1, a2 = x1 - P, x2 - S
+    la, lb = np.sqrt(a1 @ a1), np.sqrt(a2 @ a2)
+    f = la + L + lb
+    if order == 0:
+        return f
+    n = m + 1
+    v = np.zeros_like(X)  # ½ ∂E/∂X = (Lap ⊗ I₃) X
+    v[:-1] -= D
+    v[1:] += D
+    u1, u2 = a1 / la, a2 / lb
+    gX = (m / L) * v
+    gX[0] += u1
+    gX[-1] += u2
+    B = _tangent_basis(Y)
+    G = np.zeros((n, 3, 2))  # ∂X_k/∂θ_k
+    G[0, :, 0], G[-1, :, 0] = dx1, dx2
+    G[1:-1] = A[None, :, None] * B
+    g = np.einsum("kai,ka->ki", G, gX).ravel()
+    if order == 1:
+        return f, g, B
+    if np.max(np.abs(g)) < tol:
+        return f, g, B, None
+    ar = np.arange(n)
+    H4 = np.zeros((n, 2, n, 2))
+    lap_diag = np.full(n, 2.0)
+    lap_diag[[0, -1]] = 1.0
+    H4[ar, :, ar, :] = (m / L) * lap_diag[:, None, None] * np.einsum("kai,kaj->kij", G, G)
+    off = -(m / L) * np.einsum("kai,kaj->kij", G[:-1], G[1:])
+    H4[ar[:-1], :, ar[1:], :] = off
+    H4[ar[1:], :, ar[:-1], :] = off.transpose(0, 2, 1)
+    H4[0, 0, 0, 0] += (dx1 @ dx1 - (u1 @ dx1) ** 2) / la + gX[0] @ ddx1
+    H4[-1, 0, -1, 0] += (dx2 @ dx2 - (u2 @ dx2) ** 2) / lb + gX[-1] @ ddx2
+    inner = ar[1:-1]
+    curv = -np.einsum("ka,ka->k", gX[1:-1], A * Y)  # (∂f/∂X_k)·∂²X_k/∂α², ∂²y/∂α_i∂α_j = −δ_ij y
+    H4[inner, 0, inner, 0] += curv
+    H4[inner, 1, inner, 1] += curv
+    H4[0, 1, 0, 1] = H4[-1, 1, -1, 1] = 1.0  # dummy parameters of the end nodes
+    w = np.einsum("kai,ka->ki", G, v).ravel()
+    return f, g, B, H4.reshape(2 * n, 2 * n) - (m * m / L ** 3) * np.outer(w, w)
+
+
+def _geodesic_step(phi, Y, B, d):
+    """(phi, Y) moved by the parameter step d (2(m+1),): angles added, y_k ← (y_k + B_k α_k)/|y_k + B_k α_k|."""
+    d = d.reshape(-1, 2)
+    Yn = Y + np.einsum("kai,ki->ka", B, d[1:-1])
+    return phi + d[[0, -1], 0], Yn / np.sqrt(np.einsum("ij,ij->i", Yn, Yn))[:, None]
+
+
+def _geodesic_newton(P, S, A, hp, hs, phi1, phi2, Y, m, tol, step_tol=1e-10, max_iter=100):
+    """Minimize f = |x₁ − P| + √(m Σ_k |X_{k+1} − X_k|²) + |x₂ − S| over the polyline X = (x₁, A·y_1 … A·y_{m−1},
+    x₂): x₁, x₂ on the horizon circles hp, hs (angles phi1, phi2), y_k on the unit sphere (the objective of the
+    module docstring). Newton's method with the analytic Hessian (``_geodesic_objective``): each y_k moves in its
+    tangent plane, y_k ← (y_k + B_k α_k)/|·| (B_k a tangent basis; ∂y/∂α = B_k, ∂²y/∂α_i∂α_j = −δ_ij y_k at
+    α = 0), and
+
+        ∇²f = Gᵀ (∇²_X f) G + Σ_k (∂f/∂X_k)·(∂²X_k/∂θ_k²),
+        ∇²_X √(mE) = (m/L)(Lap ⊗ I₃) − (m²/L³) v vᵀ,   v = ½ ∂E/∂X = (Lap ⊗ I₃) X,   L = √(mE),
+        ∇²_x |x − P| = (I − u uᵀ)/|x − P|,
+
+    (G = ∂X/∂θ, block-diagonal with 3×2 blocks; the end nodes' second parameter is a dummy with unit Hessian).
+    Levenberg–Marquardt damping where ∇²f is not positive definite, backtracking on f. Converged when
+    |∇f|_∞ < tol, or after an undamped full Newton step shorter than step_tol (|Δθ|_∞; the remaining error is then
+    far smaller, the convergence being quadratic; needed where round-off in ∇f exceeds tol — nearly collapsed
+    surface paths, whose Hessian grows as m/L). Units of the mean semi-axis. Returns (phi (2,), Y (m−1, 3),
+    iterations)."""
+    phi = np.array([phi1, phi2], dtype=float)
+    Y = Y / np.linalg.norm(Y, axis=1)[:, None]
+    args = (P, S, A, hp, hs, m)
+    lam = 0.0
+    for it in range(max_iter):
+        f, g, B, H = _geodesic_objective(phi, Y, *args, order=2, tol=tol)
+        if H is None:
+            return phi, Y, it
+        scale = np.max(np.abs(np.diag(H)))
+        while True:  # the smallest damping (none first) that makes the matrix positive definite
+            C, info = _dpotrf(H + (lam * scale) * np.eye(len(g)) if lam else H, lower=1)
+            if info == 0:
+                break
+            lam = max(10 * lam, 1e-10)
+        d = -_dpotrs(C, g, lower=1)[0]
+        t, slope = 1.0, g @ d
+        # Full step without a line search when the predicted decrease is within the round-off of f, or when an
+        # undamped step is short (≤ 1e-4 mean semi-axes: the quadratic region of a warm start).
+        noise = -slope < 1e-13 * max(1.0, f) or (lam == 0.0 and np.max(np.abs(d)) < 1e-4)
+        while True:  # backtracking (Armijo)
+            phi_n, Y_n = _geodesic_step(phi, Y, B, t * d)
+            if noise:
+                break
+            f_n = _geodesic_objective(phi_n, Y_n, *args, order=0)
+            if f_n <= f + 1e-4 * t * slope or t < 1e-10:
+                break
+            t *= 0.5
+        phi, Y = phi_n, Y_n
+        if t == 1.0 and lam == 0.0 and np.max(np.abs(d)) < step_tol:
+            return phi, Y, it + 1
+        lam = 0.0 if t == 1.0 else max(10 * lam, 1e-10)
+    return phi, Y, max_iter
+
+
+def _great_circle_start(yp, ys, A, quadrant: str, m: int):
+    """Starting path of a cold ellipsoid solve, in unit-sphere coordinates: the great-circle wrap from yp to ys
+    round the side of OpenSim's c₁ (midpoint method, radially projected; flipped into the active half for a
+    quadrant). Returns (T1, T2, the m − 1 inner points (m−1, 3))."""
     a_, b_ = yp, ys - yp
     qa, qb, qc = b_ @ b_, 2 * a_ @ b_, a_ @ a_ - 1
     root = np.sqrt(qb * qb - 4 * qa * qc)
@@ -257,62 +379,49 @@ def wrap_ellipsoid(p, s, radii, quadrant: str = "all", chords: int = ELLIPSOID_C
         f = c[4] + c[3] * c[2] / 2
         return np.cos(f) * c[5] + np.sin(f) * c[6]
     t1y, t2y, theta, sigma, f1, e1, e2 = max(cands, key=lambda c: mid_dir(c) @ c1_y)
+    angles = f1 + sigma * theta * np.arange(1, m) / m
+    return t1y, t2y, np.cos(angles)[:, None] * e1 + np.sin(angles)[:, None] * e2
 
+
+def wrap_ellipsoid(p, s, radii, quadrant: str = "all", chords: int = ELLIPSOID_CHORDS,
+                   tol: float = 1e-11, init: np.ndarray | None = None) -> SegmentWrap:
+    """Geodesic wrapping path from p to s (surface frame) over the ellipsoid Σ (x_i/radii_i)² = 1 (module docstring).
+
+    ``init``: a previous ``SegmentWrap.surface_path`` to start from (same side of the surface; a nearby
+    configuration's path converges in 2–5 Newton iterations). ``tol``: on |∇f|_∞ of the polyline objective
+    (``_geodesic_newton``), in units of the mean semi-axis."""
+    p, s = np.asarray(p, dtype=float), np.asarray(s, dtype=float)
+    k = 3.0 / float(np.sum(radii))  # work in units of the mean semi-axis, as OpenSim does
+    A = np.asarray(radii, dtype=float) * k
+    P, S = p * k, s * k
+    yp, ys = P / A, S / A
+    if yp @ yp - 1 < -1e-4 or ys @ ys - 1 < -1e-4:
+        return SegmentWrap(INSIDE)
+    if not _crosses(P, S, A):
+        return SegmentWrap(NO_WRAP)
     # Horizon circles of P and S on the unit sphere: centre y/|y|², radius √(1 − 1/|y|²), plane ⟂ y.
     def horizon(y):
         n2 = y @ y
         u = y / np.sqrt(n2)
-        h1 = np.cross(u, np.eye(3)[np.argmin(np.abs(u))])
-        h1 /= np.linalg.norm(h1)
-        return y / n2, np.sqrt(max(1 - 1 / n2, 0.0)), h1, np.cross(u, h1)
+        h1 = _cross(u[None], np.eye(3)[np.argmin(np.abs(u))][None])[0]
+        h1 /= np.sqrt(h1 @ h1)
+        return y / n2, np.sqrt(max(1 - 1 / n2, 0.0)), h1, _cross(u[None], h1[None])[0]
 
     hp, hs = horizon(yp), horizon(ys)
+    m = chords
+    if init is not None and len(init) == m + 1:  # warm start: the previous surface path (its side)
+        Y0 = init * k / A
+        t1y, t2y, inner = Y0[0], Y0[-1], Y0[1:-1]
+    else:
+        t1y, t2y, inner = _great_circle_start(yp, ys, A, quadrant, m)
 
     def angle_on(h, y):
         c, _, h1, h2 = h
         return np.arctan2((y - c) @ h2, (y - c) @ h1)
 
-    m = chords
-    angles = f1 + sigma * theta * np.arange(1, m) / m
-    inner = np.cos(angles)[:, None] * e1 + np.sin(angles)[:, None] * e2  # (m-1, 3) on the unit sphere
-    if init is not None and len(init) == m + 1:
-        Y0 = init * k / A
-        t1y, t2y, inner = Y0[0], Y0[-1], Y0[1:-1]
-    z0 = np.concatenate([[angle_on(hp, t1y), angle_on(hs, t2y)], inner.ravel()])
-
-    def on_horizon(h, phi):
-        c, rho, h1, h2 = h
-        y = c + rho * (np.cos(phi) * h1 + np.sin(phi) * h2)
-        return A * y, A * rho * (-np.sin(phi) * h1 + np.cos(phi) * h2)
-
-    def fun(z):
-        x1, dx1 = on_horizon(hp, z[0])
-        x2, dx2 = on_horizon(hs, z[1])
-        U = z[2:].reshape(-1, 3)
-        nu = np.linalg.norm(U, axis=1)
-        Nn = U / nu[:, None]
-        X = np.vstack([x1, A * Nn, x2])
-        D = np.diff(X, axis=0)
-        E = np.einsum("ij,ij->", D, D)
-        Ls = np.sqrt(m * E)
-        a1, a2 = x1 - P, x2 - S
-        la, lb = np.linalg.norm(a1), np.linalg.norm(a2)
-        gX = np.zeros_like(X)
-        gX[:-1] -= D
-        gX[1:] += D
-        gX *= m / Ls  # d√(mE)/dX = m/(2√(mE)) · dE/dX,  dE/dX = 2(X_k − X_{k−1}) − 2(X_{k+1} − X_k)
-        gX[0] += a1 / la
-        gX[-1] += a2 / lb
-        gU = (gX[1:-1] * A)
-        gU = (gU - np.einsum("ij,ij->i", gU, Nn)[:, None] * Nn) / nu[:, None]
-        return la + Ls + lb, np.concatenate([[gX[0] @ dx1, gX[-1] @ dx2], gU.ravel()])
-
-    res = minimize(fun, z0, jac=True, method="L-BFGS-B", options={"maxiter": 500, "ftol": tol, "gtol": 1e-9})
-    z = res.x
-    x1, _ = on_horizon(hp, z[0])
-    x2, _ = on_horizon(hs, z[1])
-    U = z[2:].reshape(-1, 3)
-    X = np.vstack([x1, A * U / np.linalg.norm(U, axis=1)[:, None], x2])
+    phi, Y, _ = _geodesic_newton(P, S, A, hp, hs, angle_on(hp, t1y), angle_on(hs, t2y), inner, m, tol)
+    x1, x2 = _on_horizon(A, hp, phi[0])[0], _on_horizon(A, hs, phi[1])[0]
+    X = np.vstack([x1, A * Y, x2])
     D = np.diff(X, axis=0)
     chord = np.linalg.norm(D, axis=1)
     # Chord → arc: arc ≈ chord + (8/3) sagitta²/chord, the sagitta measured from the chord midpoint to the surface
@@ -412,6 +521,8 @@ def wrap_path(points, wraps, to_frame, n_points: int | None = None, cache: dict 
                     used[j] = res
                 if cache is not None and res.surface_path is not None:
                     cache[j] = res.surface_path
+        if len(wraps) < 2:  # one pass only: the length is not needed
+            break
         length = total()
         if abs(length - last) < 0.0005:
             break
