@@ -13,6 +13,7 @@ from drake_limb.io.osim import read_osim
 from drake_limb.io.storage import read_storage
 from drake_limb.model.limb_model import load_limb_model
 from drake_limb.muscles.paths import MusclePaths
+from drake_limb.plant.inverse_dynamics import storage_positions
 from drake_limb.plant.limb_plant import AddLimbPlant
 
 CASES = {
@@ -44,15 +45,7 @@ def dm_case(n_poses=120):
     d = limb.description
     lp = AddLimbPlant(None, d, time_step=0.0, coupled_reference=limb.coupled_reference, position_limits=False)
     st = read_storage(ROOT / "models/dm_right_hinge/ik/DM_smooth1_ik.mot")
-    q0 = lp.plant.GetPositions(lp.plant.CreateDefaultContext())
-    poses = []
-    for row in st.data[:n_poses]:
-        q = q0.copy()
-        for c in d.independent_coordinates:
-            if c.name in st.columns:
-                x = row[st.columns.index(c.name)]
-                q[lp.q_index(c.name)] = np.radians(x) if (st.in_degrees and c.is_rotation) else x
-        poses.append(q)
+    poses = list(storage_positions(lp, d, st)[:n_poses])
     wrapped = MusclePaths(lp.plant, d.muscles, lp.coupled_offsets)
     cylinders = MusclePaths(lp.plant, tuple(dataclasses.replace(m, wraps=tuple(w for w in m.wraps
                                                                                if w.kind == "cylinder"))

@@ -36,6 +36,19 @@ def plant_positions(limb, trial: Trial, q_trial: np.ndarray) -> np.ndarray:
     return q
 
 
+def storage_positions(limb, description, storage) -> np.ndarray:
+    """(T, nq) plant positions of every row of a coordinates ``Storage`` (.mot/.sto): the columns named after
+    the description's independent coordinates (degrees → rad for rotations when the file says ``inDegrees``),
+    every other position at the plant's default."""
+    q0 = limb.plant.GetPositions(limb.plant.CreateDefaultContext())
+    q = np.tile(q0, (len(storage.data), 1))
+    for c in description.independent_coordinates:
+        if c.name in storage.columns:
+            x = np.asarray(storage.data)[:, storage.columns.index(c.name)]
+            q[:, limb.q_index(c.name)] = np.radians(x) if (storage.in_degrees and c.is_rotation) else x
+    return q
+
+
 def plant_velocities(limb, trial: Trial, v_trial: np.ndarray) -> np.ndarray:
     plant = limb.plant
     v = np.zeros((v_trial.shape[0], plant.num_velocities()))

@@ -38,6 +38,7 @@ def trial_paths(trial: str):
     from drake_limb.io.storage import read_storage
     from drake_limb.model.limb_model import load_limb_model
     from drake_limb.muscles.paths import MusclePaths
+    from drake_limb.plant.inverse_dynamics import storage_positions
     from drake_limb.plant.limb_plant import AddLimbPlant
 
     model, mot = TRIALS[trial]
@@ -46,17 +47,9 @@ def trial_paths(trial: str):
     lp = AddLimbPlant(None, d, time_step=0.0, coupled_reference=limb.coupled_reference, position_limits=False)
     paths = MusclePaths(lp.plant, d.muscles, lp.coupled_offsets)
     st = read_storage(mot)
-    q0 = lp.plant.GetPositions(lp.plant.CreateDefaultContext())
-    poses = []
-    for row in st.data[::STRIDE]:
-        q = q0.copy()
-        for c in d.independent_coordinates:
-            if c.name in st.columns:
-                value = row[st.columns.index(c.name)]
-                q[lp.q_index(c.name)] = np.radians(value) if (st.in_degrees and c.is_rotation) else value
-        poses.append(q)
+    poses = storage_positions(lp, d, st)[::STRIDE]
     wrapped = np.array([i for i, m in enumerate(d.muscles) if m.wraps])
-    return paths, np.array(poses), wrapped
+    return paths, poses, wrapped
 
 
 def evaluate_sequence(paths, poses, wrapped):
