@@ -169,7 +169,8 @@ def _emg_trim(builder, scenario, muscles, paths, limb, times, q_ref, v_ref, mode
     names = [m.name for m in model.description.muscles]
     excitation = np.nan_to_num(emg_excitations(
         times, names, scenario.path("controller.emg.file"), scenario.get("controller.emg.map"),
-        time_offset=scenario.number("controller.emg.time_offset")), nan=0.0)  # no EMG: passive only
+        time_offset=scenario.number("controller.emg.time_offset"),
+        delay=scenario.number("controller.emg.delay_s")), nan=0.0)  # no EMG: passive only
     source = _vector_source(builder, times, excitation, "emg_excitation")
     builder.Connect(source.get_output_port(), muscles.GetInputPort("excitation"))
     lengths, speeds = [], []
@@ -197,7 +198,8 @@ def emg_so_inputs(scenario: Scenario, times, names) -> dict:
         return {}
     return {"emg": emg_channel_envelopes(times, names, scenario.path("controller.emg.file"),
                                          scenario.get("controller.emg.map"),
-                                         time_offset=scenario.number("controller.emg.time_offset")),
+                                         time_offset=scenario.number("controller.emg.time_offset"),
+                                         delay=scenario.number("controller.emg.delay_s")),
             "normalization": scenario.get("controller.emg.normalization"),
             "calibration_window": scenario.get("controller.emg.calibration_window")}
 

@@ -34,9 +34,10 @@ DEFAULTS = {
                                   "rms_window_s": 0.1, "delay_s": 0.020},
                    # strategy B (kind: emg_trim)
                    # strategy D: normalization trial_peak | calibrated (gains fitted to a minimum-effort SO on
-                   # calibration_window [t0, t1] s; drake_limb/emg/calibration.py)
+                   # calibration_window [t0, t1] s; drake_limb/emg/calibration.py). delay_s: electromechanical
+                   # delay [s] shifting the envelopes of B and D later (0: as recorded; 0.01-0.1 s in the literature)
                    "emg": {"file": None, "map": None, "time_offset": 0.0, "normalization": "trial_peak",
-                           "calibration_window": None},
+                           "calibration_window": None, "delay_s": 0.0},
                    "trim": {"stiffness": 1.0e8, "damping": 1.0e6},
                    # strategy D (kind: emg_assisted_so; force_driven also uses prescribe_gains)
                    "so": {"bound_width": 0.1, "reserve_weight": 1.0e3}},
@@ -170,6 +171,9 @@ def scenario_from_dict(spec: dict, base: Path, source: str = "<scenario>") -> Sc
             raise InputError("controller.neural_delay_s must be >= 0", source)
         if s.choice("controller.predefined.source", ("none", "emg_rms", "cmc")) != "none":
             s.path("controller.predefined.file")
+    if s.number("controller.emg.delay_s") < 0:
+        raise InputError("controller.emg.delay_s (electromechanical delay) must be >= 0 s: it shifts the EMG "
+                         "envelopes later in time", source)
     if s.choice("controller.emg.normalization", ("trial_peak", "calibrated")) == "calibrated":
         if s.get("controller.kind") not in ("emg_assisted_so", "force_driven"):
             raise InputError("controller.emg.normalization: calibrated is implemented for strategy D only (kind "

@@ -30,13 +30,14 @@ def _read_emg(emg_file, emg_map, time_offset):
 
 
 def emg_excitations(times: np.ndarray, muscles: list[str], emg_file, emg_map, *, time_offset: float = 0.0,
-                    highpass_hz: float = 30.0, lowpass_hz: float = 4.0) -> np.ndarray:
+                    highpass_hz: float = 30.0, lowpass_hz: float = 4.0, delay: float = 0.0) -> np.ndarray:
     """(len(times), n) excitations from the EMG linear envelope (Razu & Guess 2018: high-pass 30 Hz, rectify,
     low-pass 4 Hz, normalized to the trial's peak), mapped to muscles; NaN columns for muscles without EMG.
-    Times outside the recording take its first/last value."""
+    ``delay`` [s] shifts the envelopes later (electromechanical delay). Times outside the recording take its
+    first/last value."""
 
     table, rec = _read_emg(emg_file, emg_map, time_offset)
-    env = process_emg(rec, highpass_hz=highpass_hz, lowpass_hz=lowpass_hz,
+    env = process_emg(rec, highpass_hz=highpass_hz, lowpass_hz=lowpass_hz, delay=delay,
                       time=np.clip(times, rec.time[0], rec.time[-1]))
     return muscle_excitations(env, table, muscles)
 

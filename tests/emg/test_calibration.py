@@ -98,3 +98,13 @@ def test_ps_channel_envelopes_reproduce_the_trial_peak_excitations():
     assert sorted(np.array(muscles)[~emg.has_emg]) == ["edl_l", "ehl_l", "iliacus_l", "psoas_l"]
     late = emg_channel_envelopes(*args, time_offset=off, delay=0.05)  # electromechanical delay: shifted later
     np.testing.assert_allclose(late.envelopes[10:], emg.envelopes[:-10], rtol=1e-9, atol=1e-12)
+    b_late = emg_excitations(*args, time_offset=off, delay=0.05)  # strategy B's feedforward, same shift
+    np.testing.assert_allclose(b_late[10:], emg_excitations(*args, time_offset=off)[:-10], rtol=1e-9, atol=1e-12,
+                               equal_nan=True)
+
+
+def test_electromechanical_delay_field_must_not_be_negative():
+    from drake_limb.scenario import load_scenario
+
+    with pytest.raises(InputError, match=r"controller\.emg\.delay_s"):
+        load_scenario(ROOT / "diagrams/gait_subject01.yaml", {"controller.emg.delay_s": -0.02})
