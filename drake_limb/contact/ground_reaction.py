@@ -16,21 +16,41 @@ vertical force the CoP is undefined (NaN) and the wrench is reported as zero.
 A pressure patch (faces with areas A_i, centroids c_i and pressures p_i on a flat surface, normal n) has the CoP
 Σ p_i A_i c_i / Σ p_i A_i — the same point as the wrench CoP when the patch lies on the plate plane
 (``patch_center_of_pressure``, tested against it).
+
+Scalar types: the functions take floats or numpy object arrays of AutoDiffXd (the float path is unchanged), and
+``GroundReactionReporter_[T]`` (T = float or AutoDiffXd; ``GroundReactionReporter`` is the float one) is
+scalar-convertible: it reads the AutoDiffXd plant's contact results. The swing/stance switch (``threshold``) is
+decided on the value (piecewise derivatives). What Drake 1.51 differentiates — hydroelastic compliant–rigid and
+compliant–compliant pairs, meshes included, not compliant half spaces against compliant geometry (refused at any
+scalar type) — is stated in ``drake_limb.contact.metrics``; the reporter is checked on compliant sole pads over a
+rigid plate and floor against finite differences (tests/optimization/test_autodiff_systems.py).
 """
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.value import AbstractValue
-from pydrake.multibody.plant import ContactResults
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.multibody.plant import ContactResults, ContactResults_
+from pydrake.systems.framework import LeafSystem_, ValueProducer
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from drake_limb.muscles.autodiff import is_autodiff, values
+
+
+def _dtype(*xs):
+    """object when any of ``xs`` holds AutoDiffXd entries (an AutoDiffXd scalar or object array), else float."""
+    return object if any(isinstance(x, AutoDiffXd) or is_autodiff(np.asarray(x)) for x in xs) else float
 
 
 def wrench_about_origin(forces_W, torques_W, points_W) -> tuple[np.ndarray, np.ndarray]:
     """(f, M_O): the sum of forces f_k [N] with torques τ_k [N m] applied at points c_k [m], about the origin."""
-    f = np.asarray(forces_W, dtype=float).reshape(-1, 3)
-    tau = np.asarray(torques_W, dtype=float).reshape(-1, 3)
-    c = np.asarray(points_W, dtype=float).reshape(-1, 3)
+    dt = _dtype(forces_W, torques_W, points_W)
+    f = np.asarray(forces_W, dtype=dt).reshape(-1, 3)
+    tau = np.asarray(torques_W, dtype=dt).reshape(-1, 3)
+    c = np.asarray(points_W, dtype=dt).reshape(-1, 3)
     return f.sum(axis=0), (tau + np.cross(c, f)).sum(axis=0)
 
 
@@ -38,19 +58,20 @@ def center_of_pressure(force, moment_O, *, height: float = 0.0, vertical_axis: i
                        threshold: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """(CoP [m], free moment [N m] (only its vertical component is non-zero)) of the wrench (f, M_O) on the plane
     {p : p[vertical_axis] = height}; (NaN, 0) when f[vertical] ≤ threshold (module docstring)."""
-    f, M = np.asarray(force, dtype=float), np.asarray(moment_O, dtype=float)
+    dt = _dtype(force, moment_O)
+    f, M = np.asarray(force, dtype=dt), np.asarray(moment_O, dtype=dt)
     v = vertical_axis
     a, b = (v + 1) % 3, (v + 2) % 3  # (x, z) for y vertical: a right-handed cycle (v, a, b)
-    if not f[v] > threshold:
-        return np.full(3, np.nan), np.zeros(3)
-    r = np.zeros(3)
+    if not values(f[v]) > threshold:
+        return np.full(3, np.nan, dtype=dt), np.zeros(3, dtype=dt)
+    r = np.zeros(3, dtype=dt)
     r[v] = height
     # M_p = M − r × f. Components a and b must vanish; with the cycle (v, a, b):
     # (r × f)_a = r_b f_v − r_v f_b and (r × f)_b = r_v f_a − r_a f_v.
     r[b] = (M[a] + height * f[b]) / f[v]
     r[a] = (height * f[a] - M[b]) / f[v]
     M_p = M - np.cross(r, f)
-    free = np.zeros(3)
+    free = np.zeros(3, dtype=dt)
     free[v] = M_p[v]
     return r, free
 
@@ -66,7 +87,8 @@ def grf_row(force, moment_O, *, height: float, vertical_axis: int = 1, threshold
     """The 9-vector [f, CoP, free moment] of a measured-GRF row; zero force and NaN CoP below ``threshold``."""
     cop, free = center_of_pressure(force, moment_O, height=height, vertical_axis=vertical_axis,
                                    threshold=threshold)
-    f = np.asarray(force, dtype=float) if np.all(np.isfinite(cop)) else np.zeros(3)
+    dt = _dtype(force, moment_O)
+    f = np.asarray(force, dtype=dt) if np.all(np.isfinite(values(cop))) else np.zeros(3, dtype=dt)
     return np.concatenate([f, cop, free])
 
 
@@ -91,52 +113,71 @@ def plate_wrenches(contact_results: ContactResults, plate_of: dict, sole_ids: se
     return out
 
 
-class GroundReactionReporter(LeafSystem):
-    """Per-plate predicted GRF from the plant's ``contact_results``.
+@TemplateSystem.define("GroundReactionReporter_", T_list=(float, AutoDiffXd), scope=sys.modules[__name__])
+def GroundReactionReporter_(T):
 
-    Outputs: ``grf_<plate>`` for each plate (and ``grf_floor`` when there is a floor) and ``grf_total`` (all
-    surfaces together, CoP on the plane at ``total_height``), each 9: force on the foot [N], CoP [m], free moment
-    [N m], world frame.
+    class Impl(LeafSystem_[T]):
+        """Per-plate predicted GRF from the plant's ``contact_results``.
 
-    Args:
-        plate_of: surface GeometryId → plate name (floor tiles → "floor").
-        sole_ids: the shoe's sole GeometryIds.
-        heights: plate name → surface height [m] along ``vertical_axis``.
-    """
+        Outputs: ``grf_<plate>`` for each plate (and ``grf_floor`` when there is a floor) and ``grf_total`` (all
+        surfaces together, CoP on the plane at ``total_height``), each 9: force on the foot [N], CoP [m], free
+        moment [N m], world frame. Scalar-convertible (float, AutoDiffXd; module docstring).
 
-    def __init__(self, *, plate_of: dict, sole_ids, heights: dict, total_height: float, vertical_axis: int = 1,
-                 threshold: float = 1.0):
-        super().__init__()
-        self.set_name("ground_reaction_reporter")
-        self._plate_of, self._sole_ids = dict(plate_of), set(sole_ids)
-        self._heights, self._total_height = dict(heights), float(total_height)
-        self._v, self._threshold = vertical_axis, threshold
-        self._results = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults()))
-        ticket = {self._results.ticket()}
-        self._names = list(dict.fromkeys(self._plate_of.values()))
-        model = AbstractValue.Make({})
-        self._rows = self.DeclareCacheEntry(
-            description="per-plate ground reaction", value_producer=ValueProducer(allocate=model.Clone,
-                                                                                  calc=self._calc_rows),
-            prerequisites_of_calc=ticket)
-        for name in self._names + ["total"]:
-            self.DeclareVectorOutputPort(f"grf_{name}", BasicVector(9),
-                                         lambda context, out, n=name: out.SetFromVector(self._rows.Eval(context)[n]),
-                                         prerequisites_of_calc=ticket)
+        Args:
+            plate_of: surface GeometryId → plate name (floor tiles → "floor").
+            sole_ids: the shoe's sole GeometryIds.
+            heights: plate name → surface height [m] along ``vertical_axis``.
+        """
 
-    @property
-    def plates(self) -> list[str]:
-        return list(self._names)
+        def _construct(self, *, plate_of: dict, sole_ids, heights: dict, total_height: float, vertical_axis: int = 1,
+                       threshold: float = 1.0, converter=None):
+            self._init_args = dict(plate_of=dict(plate_of), sole_ids=set(sole_ids), heights=dict(heights),
+                                   total_height=float(total_height), vertical_axis=vertical_axis,
+                                   threshold=threshold)
+            LeafSystem_[T].__init__(self, converter)
+            self.set_name("ground_reaction_reporter")
+            self._plate_of, self._sole_ids = dict(plate_of), set(sole_ids)
+            self._heights, self._total_height = dict(heights), float(total_height)
+            self._v, self._threshold = vertical_axis, threshold
+            self._results = self.DeclareAbstractInputPort("contact_results", AbstractValue.Make(ContactResults_[T]()))
+            ticket = {self._results.ticket()}
+            self._names = list(dict.fromkeys(self._plate_of.values()))
+            model = AbstractValue.Make({})
+            self._rows = self.DeclareCacheEntry(
+                description="per-plate ground reaction", value_producer=ValueProducer(allocate=model.Clone,
+                                                                                      calc=self._calc_rows),
+                prerequisites_of_calc=ticket)
+            for name in self._names + ["total"]:
+                self.DeclareVectorOutputPort(f"grf_{name}", 9,
+                                             lambda context, out, n=name: out.SetFromVector(
+                                                 self._rows.Eval(context)[n]),
+                                             prerequisites_of_calc=ticket)
 
-    def _calc_rows(self, context, abstract_value):
-        wrenches = plate_wrenches(self._results.Eval(context), self._plate_of, self._sole_ids)
-        zero = (np.zeros(3), np.zeros(3))
-        rows = {n: grf_row(*wrenches.get(n, zero), height=self._heights[n], vertical_axis=self._v,
-                           threshold=self._threshold) for n in self._names}
-        f = sum((w[0] for w in wrenches.values()), np.zeros(3))
-        M = sum((w[1] for w in wrenches.values()), np.zeros(3))
-        rows["total"] = grf_row(f, M, height=self._total_height, vertical_axis=self._v, threshold=self._threshold)
-        abstract_value.set_value(rows)
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, **other._init_args, converter=converter)
+
+        @property
+        def plates(self) -> list[str]:
+            return list(self._names)
+
+        def _calc_rows(self, context, abstract_value):
+            wrenches = plate_wrenches(self._results.Eval(context), self._plate_of, self._sole_ids)
+            zero = (np.zeros(3), np.zeros(3))
+            rows = {n: grf_row(*wrenches.get(n, zero), height=self._heights[n], vertical_axis=self._v,
+                               threshold=self._threshold) for n in self._names}
+            f = sum((w[0] for w in wrenches.values()), np.zeros(3))
+            M = sum((w[1] for w in wrenches.values()), np.zeros(3))
+            rows["total"] = grf_row(f, M, height=self._total_height, vertical_axis=self._v,
+                                    threshold=self._threshold)
+            if T is not float:  # plates without contact give float rows: AutoDiffXd constants
+                rows = {n: np.array([x if isinstance(x, AutoDiffXd) else AutoDiffXd(float(x)) for x in r],
+                                    dtype=object) for n, r in rows.items()}
+            abstract_value.set_value(rows)
+
+    return Impl
+
+
+GroundReactionReporter = GroundReactionReporter_[None]
 
 
 def AddGroundReactionReporter(builder, plant, ground, ids, *, vertical_axis: int = 1) -> GroundReactionReporter:

@@ -12,6 +12,23 @@ pressure p_i = e_MN at c_i):
 
 Several pairs (e.g. the button against both femoral halves) are summed into one compartment: forces and areas add,
 CoPs combine weighted by Σ p_i A_i, the peak is the max.
+
+Scalar types: the functions take ``ContactResults`` of float or AutoDiffXd (the plant's ``ToAutoDiffXd()`` copy),
+and ``KneeContactReporter_[T]`` (T = float or AutoDiffXd; ``KneeContactReporter`` is the float one) is scalar-
+convertible. AutoDiff derivatives are those of Drake's AutoDiffXd contact surfaces (faces' areas, centroids and
+pressures differentiated with respect to the geometry poses) and forces, for the current set of faces: the face
+set, the peak pressure's face (max p_i) and the in/out-of-contact switch are decided on the values, so derivatives
+are piecewise. What Drake 1.51 differentiates (measured, drake 1.51.1 wheel): hydroelastic compliant–rigid and
+compliant–compliant pairs, primitives and meshes (a compliant box on a rigid box, on a compliant box and on a rigid
+half space; the DM knee's compliant insert mesh on its rigid femoral-component mesh), on continuous plants and on
+the discrete SAP plant (Drake issue #14136 "AutoDiff support for hydroelastic contact", closed, PR #14943 and
+#15040 wiring the derivatives through ``QueryObject``; issue #21370 "Initial support of AutoDiff through SAP",
+closed). Not differentiable, because Drake refuses them at any scalar type: a compliant geometry against a compliant
+half space, and rigid–rigid pairs under the hydroelastic-only model (under ``hydroelastic_with_fallback`` they become
+point contacts, not hydroelastic contacts, and never reach these reporters). Caveat outside the reporters, measured:
+Drake 1.51's ``MultibodyPlant.ToAutoDiffXd()`` drops the joint actuators' PD gains (``has_controller()`` is False on
+the copy), so an AutoDiff copy of a rig whose flexion is PD-held computes another SAP step (1.7 N of the DM knee's
+lateral force) until the gains are set again on the copy (``drake_limb.plant.scalar_conversion``).
 """
 
 from __future__ import annotations
@@ -19,11 +36,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable, Sequence
 
+import sys
+
 import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.geometry import GeometryId, SceneGraphInspector
-from pydrake.multibody.plant import ContactResults
+from pydrake.multibody.plant import ContactResults, ContactResults_
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem_, ValueProducer
+from pydrake.systems.scalar_conversion import TemplateSystem
 
 from drake_limb.errors import InputError
 
@@ -52,9 +73,17 @@ class PairContact:
         return -self.force_W
 
 
-def no_contact() -> PairContact:
-    """Metrics of a compartment out of contact (zero force and area, NaN centre of pressure)."""
+def no_contact(autodiff: bool = False) -> PairContact:
+    """Metrics of a compartment out of contact (zero force and area, NaN centre of pressure); AutoDiffXd entries
+    (no derivatives) when ``autodiff``."""
+    if autodiff:
+        zero = AutoDiffXd(0.0)
+        return PairContact(np.full(3, zero), zero, np.full(3, AutoDiffXd(np.nan)), zero, zero, zero, 0)
     return PairContact(np.zeros(3), 0.0, np.full(3, np.nan), 0.0, 0.0, 0.0, 0)
+
+
+def _is_autodiff_results(contact_results) -> bool:
+    return isinstance(contact_results, ContactResults_[AutoDiffXd])
 
 
 def resolve_geometry(inspector: SceneGraphInspector, geometry: GeometryId | str) -> GeometryId:
@@ -68,10 +97,19 @@ def resolve_geometry(inspector: SceneGraphInspector, geometry: GeometryId | str)
     return matches[0]
 
 
-def _surface_sums(surface) -> tuple[float, float, np.ndarray, float, int]:
-    """(Σ A_i, Σ p_i A_i, Σ p_i A_i c_i, max p_i, n) over the faces of a ContactSurface."""
+def _surface_sums(surface, autodiff: bool = False) -> tuple[float, float, np.ndarray, float, int]:
+    """(Σ A_i, Σ p_i A_i, Σ p_i A_i c_i, max p_i, n) over the faces of a ContactSurface (AutoDiffXd entries for an
+    AutoDiffXd surface, ``autodiff``; the peak is the pressure of the face with the largest value)."""
     field = surface.tri_e_MN() if surface.is_triangle() else surface.poly_e_MN()
     n = surface.num_faces()
+    if autodiff:
+        zero = AutoDiffXd(0.0)
+        area = np.array([surface.area(i) for i in range(n)] + [zero], dtype=object)  # a zero: sums of no face
+        centroid = np.array([surface.centroid(i) for i in range(n)] + [np.full(3, zero)], dtype=object)
+        pressure = np.array([field.EvaluateCartesian(i, centroid[i]) for i in range(n)] + [zero], dtype=object)
+        pa = pressure * area
+        peak = pressure[int(np.argmax([p.value() for p in pressure[:n]]))] if n else zero
+        return area.sum(), pa.sum(), pa @ centroid, peak, n
     area = np.empty(n)
     pressure = np.empty(n)
     centroid = np.empty((n, 3))
@@ -91,9 +129,13 @@ def compartment_contact(contact_results: ContactResults, pairs: Sequence[tuple[G
     axis = np.asarray(axis_W, dtype=float)
     axis = axis / np.linalg.norm(axis)
     wanted = set(pairs)
+    ad = _is_autodiff_results(contact_results)
     force = np.zeros(3)
     area = pa_sum = peak = 0.0
     pac = np.zeros(3)
+    if ad:  # AutoDiffXd accumulators (the float path keeps its floats)
+        zero = AutoDiffXd(0.0)
+        force, pac, area, pa_sum, peak = np.full(3, zero), np.full(3, zero), zero, zero, zero
     n_faces = 0
     for k in range(contact_results.num_hydroelastic_contacts()):
         info = contact_results.hydroelastic_contact_info(k)
@@ -106,12 +148,15 @@ def compartment_contact(contact_results: ContactResults, pairs: Sequence[tuple[G
         else:
             continue
         force += sign * np.asarray(info.F_Ac_W().translational())
-        a, s, sc, pmax, n = _surface_sums(surface)
+        a, s, sc, pmax, n = _surface_sums(surface, ad)
         area += a
         pa_sum += s
         pac += sc
-        peak = max(peak, pmax)
+        peak = max(peak, pmax) if not ad else (pmax if pmax.value() > peak.value() else peak)
         n_faces += n
+    if ad:
+        cop = pac / pa_sum if pa_sum.value() > 0 else np.full(3, AutoDiffXd(np.nan))
+        return PairContact(force, -force @ axis, cop, area, peak, pa_sum, n_faces)
     cop = pac / pa_sum if pa_sum > 0 else np.full(3, np.nan)
     return PairContact(force, float(-force @ axis), cop, area, peak, pa_sum, n_faces)
 
@@ -129,68 +174,87 @@ def all_pair_contacts(contact_results: ContactResults, inspector: SceneGraphInsp
     return out
 
 
-class KneeContactReporter(LeafSystem):
-    """Reports medial, lateral tibiofemoral and patellofemoral contact from Drake's ``ContactResults``.
+@TemplateSystem.define("KneeContactReporter_", T_list=(float, AutoDiffXd), scope=sys.modules[__name__])
+def KneeContactReporter_(T):
 
-    Input ``contact_results`` (abstract ContactResults, e.g. the plant's ``contact_results`` output).
-    Outputs (world frame, SI): ``medial_force``, ``lateral_force``, ``patellofemoral_force`` (3 each: the force on the
-    tibial insert / patellar button); ``medial_cop``, ``lateral_cop`` (3 each; NaN out of contact); ``contact_area``
-    (3: medial, lateral, PF) [m²]; ``peak_pressure`` (3: medial, lateral, PF) [Pa].
+    class Impl(LeafSystem_[T]):
+        """Reports medial, lateral tibiofemoral and patellofemoral contact from Drake's ``ContactResults``.
 
-    Args:
-        medial_pairs, lateral_pairs, patellofemoral_pairs: (side, other) geometry pairs: ids, or names resolved
-            with ``inspector`` (side = tibial-insert or patellar-button geometry).
-        inspector: needed only when pairs are given by name.
-    """
+        Input ``contact_results`` (abstract ContactResults, e.g. the plant's ``contact_results`` output).
+        Outputs (world frame, SI): ``medial_force``, ``lateral_force``, ``patellofemoral_force`` (3 each: the force
+        on the tibial insert / patellar button); ``medial_cop``, ``lateral_cop`` (3 each; NaN out of contact);
+        ``contact_area`` (3: medial, lateral, PF) [m²]; ``peak_pressure`` (3: medial, lateral, PF) [Pa].
 
-    @property
-    def pairs(self) -> dict:
-        """The resolved geometry-id pairs of each compartment."""
-        return dict(zip(("medial", "lateral", "patellofemoral"), self._pairs))
+        Scalar-convertible (float, AutoDiffXd): the AutoDiffXd copy reads the AutoDiffXd plant's contact results
+        (what Drake differentiates, and the piecewise parts: module docstring).
 
-    def __init__(self, *, medial_pairs: Iterable, lateral_pairs: Iterable, patellofemoral_pairs: Iterable = (),
-                 inspector: SceneGraphInspector | None = None):
-        super().__init__()
-        self.set_name("knee_contact_reporter")
+        Args:
+            medial_pairs, lateral_pairs, patellofemoral_pairs: (side, other) geometry pairs: ids, or names
+                resolved with ``inspector`` (side = tibial-insert or patellar-button geometry).
+            inspector: needed only when pairs are given by name.
+        """
 
-        def ids(pairs):
-            out = []
-            for side, other in pairs:
-                if not (isinstance(side, GeometryId) and isinstance(other, GeometryId)) and inspector is None:
-                    raise InputError("KneeContactReporter: contact pairs given by name need the inspector")
-                out.append((resolve_geometry(inspector, side) if inspector else side,
-                            resolve_geometry(inspector, other) if inspector else other))
-            return out
+        @property
+        def pairs(self) -> dict:
+            """The resolved geometry-id pairs of each compartment."""
+            return dict(zip(("medial", "lateral", "patellofemoral"), self._pairs))
 
-        self._pairs = (ids(medial_pairs), ids(lateral_pairs), ids(patellofemoral_pairs))
-        if not self._pairs[0] or not self._pairs[1]:
-            raise InputError("KneeContactReporter: medial_pairs and lateral_pairs must each name ≥ 1 pair")
-        self._contact_results = self.DeclareAbstractInputPort("contact_results",
-                                                              AbstractValue.Make(ContactResults()))
-        ticket = {self._contact_results.ticket()}
-        model = AbstractValue.Make((no_contact(), no_contact(), no_contact()))
-        self._metrics = self.DeclareCacheEntry(
-            description="knee contact metrics",
-            value_producer=ValueProducer(allocate=model.Clone, calc=self._calc_metrics),
-            prerequisites_of_calc=ticket)
+        def _construct(self, *, medial_pairs: Iterable, lateral_pairs: Iterable, patellofemoral_pairs: Iterable = (),
+                       inspector: SceneGraphInspector | None = None, converter=None):
+            def ids(pairs):
+                out = []
+                for side, other in pairs:
+                    if not (isinstance(side, GeometryId) and isinstance(other, GeometryId)) and inspector is None:
+                        raise InputError("KneeContactReporter: contact pairs given by name need the inspector")
+                    out.append((resolve_geometry(inspector, side) if inspector else side,
+                                resolve_geometry(inspector, other) if inspector else other))
+                return out
 
-        def port(name, size, getter):
-            def calc(context, output):
-                output.SetFromVector(getter(self._metrics.Eval(context)))
-            return self.DeclareVectorOutputPort(name, BasicVector(size), calc, prerequisites_of_calc=ticket)
+            pairs = (ids(medial_pairs), ids(lateral_pairs), ids(patellofemoral_pairs))
+            if not pairs[0] or not pairs[1]:
+                raise InputError("KneeContactReporter: medial_pairs and lateral_pairs must each name ≥ 1 pair")
+            self._setup(pairs, converter)
 
-        port("medial_force", 3, lambda m: m[0].force_W)
-        port("lateral_force", 3, lambda m: m[1].force_W)
-        port("patellofemoral_force", 3, lambda m: m[2].force_W)
-        port("medial_cop", 3, lambda m: m[0].cop_W)
-        port("lateral_cop", 3, lambda m: m[1].cop_W)
-        port("contact_area", 3, lambda m: np.array([c.area for c in m]))
-        port("peak_pressure", 3, lambda m: np.array([c.peak_pressure for c in m]))
+        def _construct_copy(self, other, converter=None):
+            self._setup(other._pairs, converter)
 
-    def _calc_metrics(self, context, abstract_value):
-        results = self._contact_results.Eval(context)
-        abstract_value.set_value(tuple(compartment_contact(results, pairs) if pairs else no_contact()
-                                       for pairs in self._pairs))
+        def _setup(self, pairs, converter):
+            LeafSystem_[T].__init__(self, converter)
+            self.set_name("knee_contact_reporter")
+            self._pairs = pairs
+            ad = T is not float
+            self._contact_results = self.DeclareAbstractInputPort("contact_results",
+                                                                  AbstractValue.Make(ContactResults_[T]()))
+            ticket = {self._contact_results.ticket()}
+            model = AbstractValue.Make((no_contact(ad), no_contact(ad), no_contact(ad)))
+            self._metrics = self.DeclareCacheEntry(
+                description="knee contact metrics",
+                value_producer=ValueProducer(allocate=model.Clone, calc=self._calc_metrics),
+                prerequisites_of_calc=ticket)
+
+            def port(name, size, getter):
+                def calc(context, output):
+                    output.SetFromVector(getter(self._metrics.Eval(context)))
+                return self.DeclareVectorOutputPort(name, size, calc, prerequisites_of_calc=ticket)
+
+            port("medial_force", 3, lambda m: m[0].force_W)
+            port("lateral_force", 3, lambda m: m[1].force_W)
+            port("patellofemoral_force", 3, lambda m: m[2].force_W)
+            port("medial_cop", 3, lambda m: m[0].cop_W)
+            port("lateral_cop", 3, lambda m: m[1].cop_W)
+            port("contact_area", 3, lambda m: np.array([c.area for c in m], dtype=object if ad else float))
+            port("peak_pressure", 3, lambda m: np.array([c.peak_pressure for c in m], dtype=object if ad else float))
+
+        def _calc_metrics(self, context, abstract_value):
+            results = self._contact_results.Eval(context)
+            ad = T is not float
+            abstract_value.set_value(tuple(compartment_contact(results, pairs) if pairs else no_contact(ad)
+                                           for pairs in self._pairs))
+
+    return Impl
+
+
+KneeContactReporter = KneeContactReporter_[None]
 
 
 def AddKneeContactReporter(builder, plant, compartments: dict, geometry_ids: dict) -> KneeContactReporter:

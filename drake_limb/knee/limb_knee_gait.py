@@ -26,9 +26,13 @@ free patella (``registration.quadriceps: patella``; models/gc5_ps_left_contact/R
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
 from scipy.interpolate import CubicSpline
 from scipy.optimize import least_squares
 
@@ -91,23 +95,50 @@ def effective_moment_arms(R: np.ndarray, theta: float, flex_v: int, pf_v, track:
     return R
 
 
-class PatellaMomentArms(LeafSystem):
-    """Inputs ``moment_arms`` (n·nv, row-major, the MuscleSystem's) and ``plant_state``; output ``moment_arms``
-    with the flexion column through the patella track (``effective_moment_arms``). For the controller only."""
+@TemplateSystem.define("PatellaMomentArms_", T_list=(float, AutoDiffXd), scope=sys.modules[__name__])
+def PatellaMomentArms_(T):
 
-    def __init__(self, n: int, nq: int, nv: int, flex_q: int, flex_v: int, pf_v, track: PatellaTrack):
-        super().__init__()
-        self.set_name("patella_moment_arms")
-        self._n, self._nq, self._nv = n, nq, nv
-        self._fq, self._fv, self._pf, self._track = flex_q, flex_v, np.asarray(pf_v), track
-        self._r = self.DeclareVectorInputPort("moment_arms", n * nv)
-        self._x = self.DeclareVectorInputPort("plant_state", nq + nv)
-        self.DeclareVectorOutputPort("moment_arms", n * nv, self._calc)
+    class Impl(LeafSystem_[T]):
+        """Inputs ``moment_arms`` (n·nv, row-major, the MuscleSystem's) and ``plant_state``; output ``moment_arms``
+        with the flexion column through the patella track (``effective_moment_arms``). For the controller only.
 
-    def _calc(self, context, output: BasicVector):
-        R = self._r.Eval(context).reshape(self._n, self._nv)
-        theta = float(self._x.Eval(context)[self._fq])
-        output.SetFromVector(effective_moment_arms(R, theta, self._fv, self._pf, self._track).ravel())
+        Scalar types: ``PatellaMomentArms_[T]``, T = float or AutoDiffXd (``PatellaMomentArms`` is the float one).
+        AutoDiff: φ'(θ) by the chain rule at θ₀ = value(θ), φ'(θ₀) + φ''(θ₀)(θ − θ₀) (exact value and first
+        derivative of the cubic spline); beyond the table φ' is held (clipped θ), so its derivative is zero there."""
+
+        def _construct(self, n: int, nq: int, nv: int, flex_q: int, flex_v: int, pf_v, track: PatellaTrack,
+                       converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._init_args = (n, nq, nv, flex_q, flex_v, pf_v, track)
+            self.set_name("patella_moment_arms")
+            self._n, self._nq, self._nv = n, nq, nv
+            self._fq, self._fv, self._pf, self._track = flex_q, flex_v, np.asarray(pf_v), track
+            self._r = self.DeclareVectorInputPort("moment_arms", n * nv)
+            self._x = self.DeclareVectorInputPort("plant_state", nq + nv)
+            self.DeclareVectorOutputPort("moment_arms", n * nv, self._calc)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, *other._init_args, converter=converter)
+
+        def _calc(self, context, output: BasicVector):
+            R = self._r.Eval(context).reshape(self._n, self._nv)
+            if T is float:
+                theta = float(self._x.Eval(context)[self._fq])
+                output.SetFromVector(effective_moment_arms(R, theta, self._fv, self._pf, self._track).ravel())
+                return
+            theta = self._x.Eval(context)[self._fq]
+            track, t0 = self._track, theta.value()
+            slope = track.slope(t0)
+            if track.thetas[0] < t0 < track.thetas[-1]:  # inside the table: φ'' (θ − θ₀) (the spline's 2nd derivative)
+                slope = slope + track._d(t0, 1) * (theta - t0)
+            R = np.array(R, dtype=object, copy=True)
+            R[:, self._fv] += R[:, self._pf] @ slope
+            output.SetFromVector(R.ravel())
+
+    return Impl
+
+
+PatellaMomentArms = PatellaMomentArms_[None]
 
 
 # ---------------------------------------------------------------------------------------------------------------

@@ -15,13 +15,17 @@ default pose), then ``flexion_rate_deg_s`` up to the end angle, then hold ``hold
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.value import AbstractValue
-from pydrake.multibody.math import SpatialForce
-from pydrake.multibody.plant import ExternallyAppliedSpatialForce
-from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.math import RigidTransform_
+from pydrake.multibody.math import SpatialForce_
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce_
+from pydrake.systems.framework import DiagramBuilder, LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
 from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
@@ -32,50 +36,72 @@ from drake_limb.knee.plant import AddKneePlant, KneePlant
 from drake_limb.ligaments.system import LigamentSystem
 
 
-class KneeExternalLoads(LeafSystem):
-    """External forces on the knee bodies as ``ExternallyAppliedSpatialForce``s (input ``body_poses``).
+@TemplateSystem.define("KneeExternalLoads_", T_list=(float, AutoDiffXd), scope=sys.modules[__name__])
+def KneeExternalLoads_(T):
 
-    * quadriceps: ``quadriceps_load`` [N] ≥ 0 on ``quadriceps_body`` at ``quadriceps_point`` (body frame), along the
-      unit ``quadriceps_direction_W`` (world = femur frame);
-    * tibial load (optional): ``tibial_load`` [N] on the tibia at ``tibial_point`` (tibia frame) along the tibia's
-      +y axis (superior: compressive, pushes the tibia onto the femur) — rotates with the tibia; ``tibia_body``
-      names the tibia (default ``tibia_r``, the knee-only model).
-    """
+    class Impl(LeafSystem_[T]):
+        """External forces on the knee bodies as ``ExternallyAppliedSpatialForce``s (input ``body_poses``).
 
-    def __init__(self, plant, *, quadriceps_body: str, quadriceps_point, quadriceps_direction_W,
-                 quadriceps_load: float, tibial_load: float = 0.0, tibial_point=(0.0, -0.30, 0.0),
-                 tibia_body: str = "tibia_r"):
-        super().__init__()
-        self.set_name("knee_external_loads")
-        for name, v in (("quadriceps_load", quadriceps_load), ("tibial_load", tibial_load)):
-            if not np.isfinite(v) or v < 0:
-                raise InputError(f"{name} must be a non-negative force [N], got {v}")
-        self._patella = plant.GetBodyByName(quadriceps_body).index()
-        self._tibia = plant.GetBodyByName(tibia_body).index()
-        self._p_quad = np.asarray(quadriceps_point, dtype=float)
-        self._F_quad = quadriceps_load * np.asarray(quadriceps_direction_W, dtype=float)
-        self._tibial_load = float(tibial_load)
-        self._p_tib = np.asarray(tibial_point, dtype=float)
-        self._poses = self.DeclareAbstractInputPort("body_poses", plant.get_body_poses_output_port().Allocate())
-        self.DeclareAbstractOutputPort("spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
-                                       self._calc, prerequisites_of_calc={self._poses.ticket()})
+        * quadriceps: ``quadriceps_load`` [N] ≥ 0 on ``quadriceps_body`` at ``quadriceps_point`` (body frame),
+          along the unit ``quadriceps_direction_W`` (world = femur frame);
+        * tibial load (optional): ``tibial_load`` [N] on the tibia at ``tibial_point`` (tibia frame) along the
+          tibia's +y axis (superior: compressive, pushes the tibia onto the femur) — rotates with the tibia:
+          F_W = tibial_load · R_WT e_y; ``tibia_body`` names the tibia (default ``tibia_r``, the knee-only model).
 
-    def tibial_force_W(self, X_WT) -> np.ndarray:
-        return self._tibial_load * X_WT.rotation().matrix()[:, 1]
+        Scalar types: ``KneeExternalLoads_[T]``, T = float or AutoDiffXd (``KneeExternalLoads`` is the float one);
+        the quadriceps force is constant, the tibial force's derivative is that of R_WT (the body poses' input).
+        """
 
-    def _calc(self, context, output):
-        forces = []
-        f = ExternallyAppliedSpatialForce()
-        f.body_index, f.p_BoBq_B = self._patella, self._p_quad
-        f.F_Bq_W = SpatialForce(np.zeros(3), self._F_quad)
-        forces.append(f)
-        if self._tibial_load > 0:
-            X_WT = self._poses.Eval(context)[int(self._tibia)]
-            g = ExternallyAppliedSpatialForce()
-            g.body_index, g.p_BoBq_B = self._tibia, self._p_tib
-            g.F_Bq_W = SpatialForce(np.zeros(3), self.tibial_force_W(X_WT))
-            forces.append(g)
-        output.set_value(forces)
+        def _construct(self, plant, *, quadriceps_body: str, quadriceps_point, quadriceps_direction_W,
+                       quadriceps_load: float, tibial_load: float = 0.0, tibial_point=(0.0, -0.30, 0.0),
+                       tibia_body: str = "tibia_r", converter=None):
+            for name, v in (("quadriceps_load", quadriceps_load), ("tibial_load", tibial_load)):
+                if not np.isfinite(v) or v < 0:
+                    raise InputError(f"{name} must be a non-negative force [N], got {v}")
+            self._setup(plant.GetBodyByName(quadriceps_body).index(), plant.GetBodyByName(tibia_body).index(),
+                        plant.num_bodies(), np.asarray(quadriceps_point, dtype=float),
+                        quadriceps_load * np.asarray(quadriceps_direction_W, dtype=float), float(tibial_load),
+                        np.asarray(tibial_point, dtype=float), converter)
+
+        def _construct_copy(self, other, converter=None):
+            self._setup(*other._args, converter)
+
+        def _setup(self, patella, tibia, num_bodies, p_quad, F_quad, tibial_load, p_tib, converter):
+            LeafSystem_[T].__init__(self, converter)
+            self._args = (patella, tibia, num_bodies, p_quad, F_quad, tibial_load, p_tib)
+            self.set_name("knee_external_loads")
+            self._patella, self._tibia = patella, tibia
+            self._p_quad, self._F_quad = p_quad, F_quad
+            self._tibial_load, self._p_tib = tibial_load, p_tib
+            self._force_type, self._spatial_force = ExternallyAppliedSpatialForce_[T], SpatialForce_[T]
+            # The plant's body_poses port: one X_WB per body (std::vector<RigidTransform<T>>).
+            self._poses = self.DeclareAbstractInputPort("body_poses",
+                                                        AbstractValue.Make([RigidTransform_[T]()] * num_bodies))
+            self.DeclareAbstractOutputPort(
+                "spatial_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce_[T]()]), self._calc,
+                prerequisites_of_calc={self._poses.ticket()})
+
+        def tibial_force_W(self, X_WT) -> np.ndarray:
+            return self._tibial_load * X_WT.rotation().matrix()[:, 1]
+
+        def _calc(self, context, output):
+            forces = []
+            f = self._force_type()
+            f.body_index, f.p_BoBq_B = self._patella, self._p_quad
+            f.F_Bq_W = self._spatial_force(np.zeros(3), self._F_quad)
+            forces.append(f)
+            if self._tibial_load > 0:
+                X_WT = self._poses.Eval(context)[int(self._tibia)]
+                g = self._force_type()
+                g.body_index, g.p_BoBq_B = self._tibia, self._p_tib
+                g.F_Bq_W = self._spatial_force(np.zeros(3), self.tibial_force_W(X_WT))
+                forces.append(g)
+            output.set_value(forces)
+
+    return Impl
+
+
+KneeExternalLoads = KneeExternalLoads_[None]
 
 
 @dataclass

@@ -20,8 +20,8 @@ kinematics on the plant's ``ToAutoDiffXd()`` copy (``MusclePaths.for_scalar``), 
 exact derivatives, second derivatives of the path included (∂(∂l_MT/∂v)/∂q). The tabulated moving points and
 coupled-joint corrections are cubic splines s(θ) of one coordinate; AutoDiff gets them through the chain rule,
 s(θ) ≈ s(θ₀) + s'(θ₀)(θ − θ₀) and s'(θ) ≈ s'(θ₀) + s''(θ₀)(θ − θ₀) (value exact, first derivative exact).
-Conditional points switch on the value of their coordinate (piecewise derivative). Wrapping: cylinders only
-(``PathWrapping.apply_autodiff``); a sphere or ellipsoid wrap raises ``NotImplementedError`` in AutoDiff.
+Conditional points switch on the value of their coordinate (piecewise derivative). Wrapping: cylinders, spheres and
+ellipsoids (``PathWrapping.apply_autodiff``; the ellipsoid by the implicit-function theorem at its converged geodesic).
 """
 
 from __future__ import annotations

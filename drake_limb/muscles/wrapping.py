@@ -38,8 +38,12 @@ body B to first order, so only the motion of the path's straight segments relati
 dl/dv = −ê_Pᵀ (J_P − J_B(P)) − ê_Sᵀ (J_S − J_B(S)), ê pointing from the point toward its tangent point. Verified
 against finite differences of the length in the tests.
 
-AutoDiffXd (``PathWrapping.apply_autodiff``, used by ``MusclePaths`` on the AutoDiff plant): cylinder wraps only;
-the tangent points are recomputed in AutoDiff so that the formula above carries exact second derivatives.
+AutoDiffXd (``PathWrapping.apply_autodiff``, used by ``MusclePaths`` on the AutoDiff plant; ``wrap_autodiff``): the
+tangent points and surface lengths are recomputed in AutoDiff so that the formula above carries exact second
+derivatives — cylinders and spheres in closed form (``cylinder_wrap_autodiff``, ``sphere_wrap_autodiff``: the float
+formulas with the side chosen on the values), ellipsoids by the implicit-function theorem at the converged geodesic
+(``ellipsoid_wrap_jacobian``: dθ*/dz = −(∇²_θθ f)⁻¹ ∂∇_θ f/∂z with the analytic Hessian, so nothing is differentiated
+through the Newton iterations; values stay exactly the float solution's).
 """
 
 from __future__ import annotations
@@ -222,7 +226,36 @@ def wrap_sphere(p, s, radius: float, quadrant: str = "all") -> SegmentWrap:
         if _dsign(p[axis]) != sign or _dsign(s[axis]) != sign:
             best = max(cands, key=lambda c: (sign * ((c[0] - p) + (c[1] - s))[axis], -c[2]))
     t1, t2, theta = best[:3]
-    return SegmentWrap(status, t1, t2, float(radius * theta))
+    return SegmentWrap(status, t1, t2, float(radius * theta), sigma=best[3])
+
+
+def sphere_wrap_autodiff(p, s, radius: float, sigma: int, hint=None):
+    """Tangent points t1, t2 (surface frame) and surface length of the sphere wrap from p to s (AutoDiffXd
+    3-vectors) travelling in the sense ``sigma`` that ``wrap_sphere`` chose on the values (its ``SegmentWrap.sigma``),
+    in closed form: the great circle in the plane of p, s and the centre, e₁ = p/|p|, e₂ = (s − (s·e₁)e₁)/|·|
+    (``_plane_basis``; the plane is held at the values' e₂ from ``hint`` when p, s and the centre are collinear,
+    where it is undetermined), then ``_circle_wrap`` in (e₁, e₂): with p₂ = (|p|, 0), s₂ = (s·e₁, s·e₂),
+
+        f₁ = σ acos(r/|p|),  f₂ = atan2(s·e₂, s·e₁) − σ acos(r/|s|),  θ = σ(f₂ − f₁) mod 2π (branch of the values),
+        t₁ = r (cos f₁ e₁ + sin f₁ e₂),  t₂ = r (cos f₂ e₁ + sin f₂ e₂),  arc = r θ,
+
+    so the derivatives are those of the exact shortest path."""
+    import pydrake.math as dm
+
+    r = float(radius)
+    rp, rs = dm.sqrt(p @ p), dm.sqrt(s @ s)
+    e1 = p / rp
+    w = s - (s @ e1) * e1
+    wn = dm.sqrt(w @ w)
+    if wn.value() > 1e-9 * rs.value():
+        e2 = w / wn
+    else:  # collinear with the centre: the float plane (from the hint), held fixed
+        e2 = _plane_basis(_values(p), _values(s), hint)[1].astype(object)
+    f1 = sigma * dm.acos(r / rp)
+    f2 = dm.atan2(s @ e2, s @ e1) - sigma * dm.acos(r / rs)
+    raw = sigma * (f2 - f1)
+    theta = raw - 2 * np.pi * np.floor(raw.value() / (2 * np.pi))  # np.mod(raw, 2π) with the value's branch
+    return r * (dm.cos(f1) * e1 + dm.sin(f1) * e2), r * (dm.cos(f2) * e1 + dm.sin(f2) * e2), r * theta
 
 
 def _on_horizon(A, h, phi):
@@ -433,6 +466,114 @@ def wrap_ellipsoid(p, s, radii, quadrant: str = "all", chords: int = ELLIPSOID_C
     return SegmentWrap(MANDATORY, x1 / k, x2 / k, arc / k, X / k)
 
 
+def _horizon_any(y):
+    """``wrap_ellipsoid``'s horizon circle (centre y/|y|², radius √(1 − 1/|y|²), in-plane unit vectors h₁, h₂) of
+    a float or AutoDiffXd point y (unit-sphere coordinates); h₁'s helper axis is picked on the values."""
+    n2 = y @ y
+    u = y / np.sqrt(n2)
+    h1 = _cross(u[None], np.eye(3)[np.argmin(np.abs(_values(u)))][None])[0]
+    h1 = h1 / np.sqrt(h1 @ h1)
+    return y / n2, np.sqrt(1 - 1 / n2), h1, _cross(u[None], h1[None])[0]
+
+
+def ellipsoid_wrap_jacobian(p, s, radii, surface_path) -> np.ndarray:
+    """∂(t1, t2, arc)/∂(p, s) (7, 6) of the converged ellipsoid wrap whose ``SegmentWrap.surface_path`` is
+    ``surface_path`` (from ``wrap_ellipsoid(p, s, radii)``; float p, s in the surface frame), by the
+    implicit-function theorem — no differentiation through the Newton iterations.
+
+    At the optimum θ* of the polyline objective f(θ; z) (``_geodesic_objective``, z = (P, S) scaled, θ the local
+    parameters of ``_geodesic_newton`` at θ*: horizon angles and tangent-plane steps α_k), ∇_θ f(θ*(z); z) = 0, so
+
+        dθ*/dz = −(∇²_θθ f)⁻¹ ∂(∇_θ f)/∂z,
+
+    with ∇²_θθ f the analytic Hessian (``_geodesic_objective`` order 2) and ∂(∇_θ f)/∂z by forward AutoDiff of the
+    gradient at fixed θ (z enters through the ends' segments x − P, x − S and the horizon circles of P and S).
+    The tangent points x₁(θ*; z), x₂ and the chord→arc surface length are then differentiated as functions of
+    (θ*(z), z) — the arc's chord correction is not stationary in θ, so the full dθ*/dz is needed, not only the
+    envelope theorem (which still gives the length's first derivative: ∂f/∂θ = 0 at θ*)."""
+    from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, InitializeAutoDiff
+
+    p, s = np.asarray(p, dtype=float), np.asarray(s, dtype=float)
+    k = 3.0 / float(np.sum(radii))
+    A = np.asarray(radii, dtype=float) * k
+    m = len(surface_path) - 1
+    Xs = np.asarray(surface_path, dtype=float) * k
+    Y = Xs[1:-1] / A
+    Y = Y / np.linalg.norm(Y, axis=1)[:, None]
+    P, S = p * k, s * k
+    hp, hs = _horizon_any(P / A), _horizon_any(S / A)
+
+    def angle_on(h, y):
+        c, _, h1, h2 = h
+        return np.arctan2((y - c) @ h2, (y - c) @ h1)
+
+    phi = np.array([angle_on(hp, Xs[0] / A), angle_on(hs, Xs[-1] / A)])
+    _, _, B, H = _geodesic_objective(phi, Y, P, S, A, hp, hs, m, order=2, tol=-1.0)
+    # ∂(∇_θ f)/∂z at fixed θ*: the gradient of _geodesic_objective, written for AutoDiff z (6 derivatives).
+    z = InitializeAutoDiff(np.concatenate([P, S])).ravel()
+    Pz, Sz = z[:3], z[3:]
+    hpz, hsz = _horizon_any(Pz / A), _horizon_any(Sz / A)
+    x1, dx1, _ = _on_horizon(A, hpz, phi[0])
+    x2, dx2, _ = _on_horizon(A, hsz, phi[1])
+    X = np.vstack([x1[None], (A * Y).astype(object), x2[None]])
+    D = X[1:] - X[:-1]
+    L = np.sqrt(m * np.sum(D * D))
+    a1, a2 = x1 - Pz, x2 - Sz
+    v = np.zeros_like(X)
+    v[:-1] -= D
+    v[1:] += D
+    gX = (m / L) * v
+    gX[0] += a1 / np.sqrt(a1 @ a1)
+    gX[-1] += a2 / np.sqrt(a2 @ a2)
+    g = np.zeros((m + 1, 2), dtype=object)
+    g[0, 0], g[0, 1], g[-1, 0], g[-1, 1] = dx1 @ gX[0], AutoDiffXd(0.0), dx2 @ gX[-1], AutoDiffXd(0.0)
+    for j in range(1, m):
+        g[j] = (A[:, None] * B[j - 1]).T @ gX[j]
+    dg_dz = ExtractGradient(g.ravel())
+    if dg_dz.shape[1] == 0:
+        dg_dz = np.zeros((len(g.ravel()), 6))
+    dtheta = -np.linalg.solve(H, dg_dz).reshape(m + 1, 2, 6)  # (node, parameter, z)
+    # Tangent points and surface length as functions of (θ*(z), z), in AutoDiff over z.
+    ph = [AutoDiffXd(phi[0], dtheta[0, 0]), AutoDiffXd(phi[1], dtheta[-1, 0])]
+    alpha = np.array([[AutoDiffXd(0.0, dtheta[j, i]) for i in range(2)] for j in range(1, m)], dtype=object)
+    Yn = Y + np.einsum("kai,ki->ka", B, alpha)
+    Yn = Yn / np.sqrt(np.sum(Yn * Yn, axis=1))[:, None]
+    t1 = _on_horizon(A, hpz, ph[0])[0]
+    t2 = _on_horizon(A, hsz, ph[1])[0]
+    X = np.vstack([t1[None], A * Yn, t2[None]])
+    D = X[1:] - X[:-1]
+    chord = np.sqrt(np.sum(D * D, axis=1))
+    mid = X[:-1] + D / 2
+    ym = mid / A
+    e = A * ym / np.sqrt(np.sum(ym * ym, axis=1))[:, None] - mid
+    arc = np.sum(chord + 8 / 3 * np.sum(e * e, axis=1) / chord)
+    out = np.concatenate([t1 / k, t2 / k, [arc / k]])
+    return ExtractGradient(out) * k  # ∂/∂p = k ∂/∂P
+
+
+def ellipsoid_wrap_autodiff(p, s, radii, wrap: SegmentWrap):
+    """Tangent points t1, t2 (surface frame) and surface length of the ellipsoid wrap ``wrap`` (the float
+    ``wrap_ellipsoid`` result at the values of the AutoDiffXd 3-vectors p, s): values exactly the float ones,
+    derivatives by the chain rule through ``ellipsoid_wrap_jacobian`` (implicit-function theorem)."""
+    pv, sv = _values(p), _values(s)
+    J = ellipsoid_wrap_jacobian(pv, sv, radii, wrap.surface_path)
+    dz = np.concatenate([p - pv, s - sv])  # value 0, the derivatives of p and s
+    d = J @ dz
+    return wrap.t1 + d[:3], wrap.t2 + d[3:6], wrap.arc + d[6]
+
+
+def wrap_autodiff(surface: WrapSurface, p, s, wrap: SegmentWrap):
+    """AutoDiffXd tangent points and surface length of ``surface``'s wrap from p to s (AutoDiffXd 3-vectors, surface
+    frame) on the side, sense and solution ``wrap_line`` found on the values (``wrap``)."""
+    if surface.kind == "cylinder":
+        return cylinder_wrap_autodiff(p, s, surface.dimensions[0], wrap.sigma)
+    if surface.kind == "sphere":
+        axis, sign = _quadrant(surface.quadrant)
+        return sphere_wrap_autodiff(p, s, surface.dimensions[0], wrap.sigma,
+                                    None if sign == 0 else sign * np.eye(3)[axis])
+    return ellipsoid_wrap_autodiff(p, s, surface.dimensions, wrap)
+
+
 def wrap_line(surface: WrapSurface, p, s, init=None) -> SegmentWrap:
     """Wrap the segment p → s (both in the surface frame) over ``surface`` (``init``: see ``wrap_ellipsoid``)."""
     if surface.kind == "cylinder":
@@ -624,12 +765,12 @@ class PathWrapping:
         """``apply`` with AutoDiffXd q, p_W, J (object arrays; this PathWrapping built on the AutoDiff plant).
 
         Which segments wrap, and round which side, is decided on the values (``wrap_path``, as in ``apply``). The
-        tangent points are then recomputed in AutoDiff from the AutoDiff path points (``cylinder_wrap_autodiff``),
+        tangent points are then recomputed in AutoDiff from the AutoDiff path points (``wrap_autodiff``),
         so ∂l/∂v = Σ u_kᵀ (J_{k+1} − J_k) (module docstring) is differentiated with the tangent points moving:
         exact second derivatives for one wrap per segment. Several wraps on one path see each other's tangent
         points: their derivatives come from repeating the recomputation (fixed-point passes, as ``wrap_path``
-        iterates). Values are kept exactly the float ones. Cylinders only (spheres and ellipsoids:
-        NotImplementedError)."""
+        iterates). Values are kept exactly the float ones. Cylinders, spheres and ellipsoids
+        (``wrap_autodiff``)."""
         xf, Jf = self._surfaces(q, with_jacobian=True)
         xf_val, p_val = _values(xf), _values(p_W)
         for i, m in self.muscles:
@@ -643,10 +784,6 @@ class PathWrapping:
                                    lambda j: self._frame(xf_val, i, j), n_points=self._n_points[i],
                                    cache=self._cache[i], used=used)
             wrapped = [(a, e[1]) for a, e in enumerate(path) if e[0] == "w" and e[2] == 1]
-            for _, j in wrapped:
-                if m.wraps[j].kind != "cylinder":
-                    raise NotImplementedError(f"muscle {m.name!r}: AutoDiffXd wrapping over a {m.wraps[j].kind} "
-                                              f"is not implemented (cylinders only)")
             frames = {j: self._frame(xf, i, j) for _, j in wrapped}
             tangent = {j: [path[a][3], path[a + 1][3], arcs[j]] for a, j in wrapped}  # float start
 
@@ -660,7 +797,7 @@ class PathWrapping:
                 for a, j in wrapped:
                     R, o = frames[j]
                     P, S = R.T @ (position(path[a - 1]) - o), R.T @ (position(path[a + 2]) - o)
-                    tangent[j] = list(cylinder_wrap_autodiff(P, S, m.wraps[j].dimensions[0], used[j].sigma))
+                    tangent[j] = list(wrap_autodiff(m.wraps[j], P, S, used[j]))
             for a, j in wrapped:  # values exactly the float ones, derivatives from the AutoDiff recomputation
                 floats = (path[a][3], path[a + 1][3], arcs[j])
                 tangent[j] = [f + (t - _values(t)) for f, t in zip(floats, tangent[j])]

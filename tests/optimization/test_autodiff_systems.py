@@ -10,7 +10,12 @@ max |J_FD| + 1e-7 with rtol = 1e-6; FD step 1e-6 (1e-7 for the muscle system, wh
 tendon's AutoDiff copy carries the implicit-function-theorem derivative of the fiber solve's root; the float step
 stops Newton at |g| < 1e-4 F_max, which the comparison shows to be far below the tolerance.
 
-Not covered here (owned elsewhere): ``KneeContactReporter`` (contact/metrics.py), ``KneeExternalLoads`` (knee/rig.py).
+Also here: ``KneeExternalLoads`` (on the DM knee's body poses), ``PatellaMomentArms`` (a spline patella track, inside
+and beyond its table), and the two contact reporters ``KneeContactReporter`` and ``GroundReactionReporter`` through
+the AutoDiffXd plant's hydroelastic contact results of a small real contact model (compliant box pads on rigid
+boxes, continuous plant: Hunt–Crossley dissipation and regularized friction, so the forces are smooth in the state;
+what Drake differentiates is stated in contact/metrics.py); FD step 1e-7 there, same 1e-6 relative tolerance. The
+sphere and ellipsoid wraps' AutoDiff copies are checked in tests/muscles/test_wrap_autodiff.py.
 """
 
 from __future__ import annotations
@@ -323,8 +328,13 @@ def test_default_gait_diagram_converts_to_autodiff():
     from drake_limb.scenario import load_scenario
 
     root = Path(__file__).resolve().parents[2]
+    from drake_limb.plant.scalar_conversion import diagram_to_autodiff
+
     d = MakeLimbDiagram(load_scenario(root / "diagrams/gait_subject01.yaml"))
-    converted = d.diagram.ToAutoDiffXd()
+    converted = diagram_to_autodiff(d.diagram, d.limb.plant)
+    plant_ad = converted.GetSubsystemByName(d.limb.plant.get_name())
+    pd = [i for i in d.limb.plant.GetJointActuatorIndices() if d.limb.plant.get_joint_actuator(i).has_controller()]
+    assert pd and all(plant_ad.get_joint_actuator(i).has_controller() for i in pd)  # prescribed coordinates' PD
     values = []
     for diagram, x in ((d.diagram, np.concatenate([d.q0, d.v0])),
                        (converted, InitializeAutoDiff(np.concatenate([d.q0, d.v0])).ravel())):
@@ -395,13 +405,6 @@ def test_wrapped_paths_autodiff_second_derivatives(root, pose, wrapping):
         assert np.abs(J_ad[i] - J_fd[i]).max() <= rtol * scale, m.name
 
 
-def test_ellipsoid_wraps_are_not_autodiff(root):
-    plant, wrapped, paths, q = _model_paths(root, "dm_right_hinge", {})
-    x = InitializeAutoDiff(np.concatenate([q, np.zeros(plant.num_velocities())])).ravel()
-    with pytest.raises(NotImplementedError, match="ellipsoid"):
-        paths.evaluate(x[: len(q)], x[len(q):])
-
-
 def test_muscle_system_with_wrapping_autodiff_jacobian(root):
     # The whole muscle system on the squat-to-stand model, at a pose where bifemsh_r, med_gas_r and rect_fem_r
     # wrap (med_gas_r's two wraps converge there, so the tight tolerance holds for it too).
@@ -420,3 +423,222 @@ def test_muscle_force_table_autodiff_jacobian(setup):
     muscle, arrays, _ = _controller_inputs(setup)
     system = force_table.MuscleForceTable(n=len(arrays.names), nv=len(v))
     _check(system, np.concatenate([muscle["tendon_force"], muscle["moment_arms"]]), must_vary=("generalized_force",))
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# knee external loads, patella moment arms, contact reporters (issue 6: every custom system converts)
+# ---------------------------------------------------------------------------------------------------------------
+
+def _fd_columns(fun, z, h):
+    return np.column_stack([(fun(z + h * e) - fun(z - h * e)) / (2 * h) for e in np.eye(len(z))])
+
+
+def test_knee_external_loads_autodiff_jacobian(knee_model_dm):
+    from drake_limb.knee.rig import KneeExternalLoads
+
+    model, kp = knee_model_dm
+    plant = kp.plant
+    system = KneeExternalLoads(plant, quadriceps_body=model.quadriceps_body, quadriceps_point=model.quadriceps_point,
+                               quadriceps_direction_W=model.quadriceps_direction, quadriceps_load=150.0,
+                               tibial_load=300.0, tibia_body=model.tibia_body)
+    converted, plant_ad = system.ToAutoDiffXd(), plant.ToAutoDiffXd()
+
+    def outputs(s, p, q):
+        pc = p.CreateDefaultContext()
+        p.SetPositions(pc, q)
+        ctx = s.CreateDefaultContext()
+        s.get_input_port(0).FixValue(ctx, AbstractValue.Make(p.get_body_poses_output_port().Eval(pc)))
+        return np.concatenate([np.concatenate([f.p_BoBq_B, f.F_Bq_W.rotational(), f.F_Bq_W.translational()])
+                               for f in s.get_output_port(0).Eval(ctx)])
+
+    q = plant.GetPositions(plant.CreateDefaultContext())
+    q[plant.GetJointByName(model.flexion_coordinate).position_start()] = 0.6
+    y = outputs(converted, plant_ad, InitializeAutoDiff(q).ravel())
+    np.testing.assert_array_equal(ExtractValue(y).ravel(), outputs(system, plant, q))  # same float arithmetic
+    J_fd, J_ad = _fd_columns(lambda x: outputs(system, plant, x), q, H), ExtractGradient(y)
+    assert np.abs(J_fd[-3:]).max() > 10  # the tibial load turns with the tibia (N/rad)
+    assert np.abs(J_ad - J_fd).max() <= 1e-6 * np.abs(J_fd).max()
+
+
+@pytest.fixture(scope="module")
+def knee_model_dm():
+    if not DM_OSIM.is_file():
+        pytest.skip(f"DM.osim not found at {DM_OSIM}")
+    from pydrake.systems.framework import DiagramBuilder
+
+    from drake_limb.knee.model import load_knee_model
+    from drake_limb.knee.plant import AddKneePlant
+
+    model = load_knee_model(osim_path=DM_OSIM)
+    return model, AddKneePlant(DiagramBuilder(), model)
+
+
+def test_patella_moment_arms_autodiff_jacobian():
+    # A real patella track (DM pf_l-like: three coordinates following the knee angle, a cubic spline through a
+    # smooth table) on a 5-muscle, 8-speed moment-arm block; θ inside the table (φ' and φ'' both act) and beyond
+    # it (φ' held: zero derivative through θ).
+    from drake_limb.knee.limb_knee_gait import PatellaMomentArms, PatellaTrack
+
+    thetas = np.linspace(0.0, 1.8, 13)
+    track = PatellaTrack(thetas, np.column_stack([0.3 * np.sin(thetas), 0.02 * thetas ** 2, -0.01 * np.cos(thetas)]),
+                         ("pf_flex", "pf_rot", "pf_tx"))
+    n, nq, nv = 5, 8, 8
+    system = PatellaMomentArms(n, nq, nv, 2, 2, [5, 6, 7], track)
+    rng = np.random.default_rng(11)
+    for theta, must_move in ((0.7, True), (2.3, False)):
+        x = rng.normal(size=nq + nv)
+        x[2] = theta
+        z = np.concatenate([rng.normal(scale=0.03, size=n * nv), x])
+        _check(system, z, must_vary=("moment_arms",))
+        J = ExtractGradient(_evaluate(system.ToAutoDiffXd(), InitializeAutoDiff(z).ravel(), [n * nv, nq + nv])[0])
+        assert (np.abs(J[:, n * nv + 2]).max() > 1e-3) == must_move  # through φ'(θ) only inside the table
+
+
+def _contact_block(pads):
+    """A small real contact model (continuous plant, hydroelastic): a free 'block' carrying compliant box pads
+    (name → (centre in the block frame, size)) above a rigid world 'plate' box (top at z = 0) and, for the ground
+    reporter, a second rigid 'floor' box beside it. Returns (diagram builder, plant, geometry ids)."""
+    from pydrake.geometry import (AddCompliantHydroelasticProperties, AddContactMaterial,
+                                  AddRigidHydroelasticProperties, Box, ProximityProperties)
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, CoulombFriction
+    from pydrake.multibody.tree import SpatialInertia
+    from pydrake.systems.framework import DiagramBuilder
+
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlantSceneGraph(builder, 0.0)
+    block = plant.AddRigidBody("block", SpatialInertia.SolidBoxWithMass(2.0, 0.2, 0.1, 0.05))
+    ids = {}
+    for name, (centre, size) in pads.items():
+        props = ProximityProperties()
+        AddContactMaterial(dissipation=2.0, friction=CoulombFriction(0.6, 0.6), properties=props)
+        AddCompliantHydroelasticProperties(0.01, 2e6, props)
+        ids[name] = plant.RegisterCollisionGeometry(block, RigidTransform(centre), Box(*size), name, props)
+    for name, x in (("plate", -0.1), ("floor", 0.15)):
+        props = ProximityProperties()
+        AddContactMaterial(dissipation=2.0, friction=CoulombFriction(0.6, 0.6), properties=props)
+        AddRigidHydroelasticProperties(0.01, props)
+        ids[name] = plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform([x, 0.0, -0.05]),
+                                                    Box(0.25, 0.3, 0.1), name, props)
+    return builder, plant, ids
+
+
+def _block_state(plant, rng):
+    """Block tilted (so the pads sink unevenly: CoP and free moment non-trivial), ~2 mm into the plate, moving
+    (the Hunt–Crossley dissipation and the regularized friction act)."""
+    from pydrake.math import RollPitchYaw
+
+    quat = RollPitchYaw(0.02, -0.03, 0.1).ToQuaternion().wxyz()
+    q = np.concatenate([quat, [0.0, 0.0, 0.008]])
+    v = np.concatenate([[0.05, -0.1, 0.2], [0.02, -0.03, -0.01]]) + 0.01 * rng.normal(size=6)
+    return np.concatenate([q, v])
+
+
+def _reporter_jacobian(diagram, plant, reporter, x, h=1e-7):
+    """(values, J_AD, J_FD) of all of ``reporter``'s outputs w.r.t. the plant state x, through the plant's
+    contact results: AutoDiff of the converted diagram against central differences of the float one."""
+    def outputs(d, z):
+        ctx = d.CreateDefaultContext()
+        p = d.GetSubsystemByName(plant.get_name())
+        p.SetPositionsAndVelocities(p.GetMyMutableContextFromRoot(ctx), z)
+        r = d.GetSubsystemByName(reporter.get_name())
+        rc = r.GetMyContextFromRoot(ctx)
+        return np.concatenate([r.get_output_port(i).Eval(rc) for i in range(r.num_output_ports())])
+
+    from drake_limb.plant.scalar_conversion import diagram_to_autodiff
+
+    converted = diagram_to_autodiff(diagram, plant)
+    y = outputs(converted, InitializeAutoDiff(x).ravel())
+    value = outputs(diagram, x)
+    np.testing.assert_allclose(ExtractValue(y).ravel(), value, rtol=1e-12, atol=1e-12 * np.nanmax(np.abs(value)))
+    return value, ExtractGradient(y), _fd_columns(lambda z: outputs(diagram, z), x, h)
+
+
+def test_knee_contact_reporter_autodiff_jacobian():
+    from drake_limb.contact.metrics import AddKneeContactReporter
+
+    pads = {"medial_pad": ([-0.05, 0.03, 0.0], (0.05, 0.04, 0.02)),
+            "lateral_pad": ([0.06, -0.02, 0.0], (0.05, 0.04, 0.02)),
+            "pf_pad": ([-0.18, 0.0, 0.0], (0.03, 0.03, 0.02))}
+    builder, plant, ids = _contact_block(pads)
+    plant.Finalize()
+    reporter = AddKneeContactReporter(builder, plant, {"medial": [("medial_pad", "plate")],
+                                                       "lateral": [("lateral_pad", "floor")],
+                                                       "patellofemoral": [("pf_pad", "plate")]}, ids)
+    diagram = builder.Build()
+    x = _block_state(plant, np.random.default_rng(12))
+    value, J_ad, J_fd = _reporter_jacobian(diagram, plant, reporter, x)
+    names = [reporter.get_output_port(i).get_name() for i in range(reporter.num_output_ports())]
+    assert np.all(value[names.index("contact_area") * 3:][:3] > 0)  # all three compartments in contact
+    k = 0
+    for name in names:
+        J, F = J_ad[k:k + 3], J_fd[k:k + 3]
+        k += 3
+        scale = np.abs(F).max()
+        assert scale > 1e-6, name
+        _check_block(name, J, F)
+
+
+def _check_block(name, J, F, rtol=1e-6):
+    """max |J_AD − J_FD| ≤ rtol · max |J_FD| for one output block; returns the relative error (printed with -s)."""
+    err = np.abs(J - F).max()
+    assert err <= rtol * np.abs(F).max(), f"{name}: max |J_AD − J_FD| {err:.3g}, max |J| {np.abs(F).max():.3g}"
+    print(f"{name}: relative error {err / np.abs(F).max():.2e}")
+    return err / np.abs(F).max()
+
+
+def test_ground_reaction_reporter_autodiff_jacobian():
+    # Sole pads over a force plate and the floor beside it (z vertical): per-plate rows and the total, every
+    # entry (force, CoP on the plate plane, free moment) checked against differences.
+    from drake_limb.contact.ground_reaction import GroundReactionReporter
+
+    pads = {f"sole_{i}": ([x, y, 0.0], (0.04, 0.05, 0.02)) for i, (x, y) in
+            enumerate([(-0.12, 0.04), (-0.05, -0.05), (0.04, 0.06), (0.1, -0.03)])}
+    builder, plant, ids = _contact_block(pads)
+    plant.Finalize()
+    reporter = builder.AddSystem(GroundReactionReporter(
+        plate_of={ids["plate"]: "plate_1", ids["floor"]: "floor"}, sole_ids={ids[n] for n in pads},
+        heights={"plate_1": 0.0, "floor": 0.0}, total_height=0.0, vertical_axis=2))
+    builder.Connect(plant.get_contact_results_output_port(), reporter.get_input_port(0))
+    diagram = builder.Build()
+    x = _block_state(plant, np.random.default_rng(13))
+    value, J_ad, J_fd = _reporter_jacobian(diagram, plant, reporter, x)
+    names = [reporter.get_output_port(i).get_name() for i in range(reporter.num_output_ports())]
+    assert names == ["grf_plate_1", "grf_floor", "grf_total"]
+    for b, name in enumerate(names):
+        row = value[9 * b: 9 * b + 9]
+        assert row[2] > 5.0 and abs(row[8]) > 1e-4, name  # loaded, with a free moment (the block turns)
+        for part, sl in (("force", slice(0, 3)), ("cop", slice(3, 5)), ("free_moment", slice(8, 9))):
+            _check_block(f"{name} {part}", J_ad[9 * b:][sl], J_fd[9 * b:][sl])
+        # CoP height (on the plane) and the free moment's horizontal components: constants, zero derivative
+        assert not np.any(J_ad[9 * b + 5]) and not np.any(J_ad[9 * b + 6: 9 * b + 8])
+
+
+def test_knee_rig_converts_and_its_contact_reporter_autodiff_jacobian():
+    # The whole passive-flexion rig of the real knee converts (knee/rig.py: the discrete SAP plant with DM's
+    # compliant insert on its rigid femoral component — meshes, whose hydroelastic contact results Drake 1.51 gives
+    # in AutoDiffXd —, ligaments, KneeExternalLoads with a tibial load, the reporter, loggers, the flexion source).
+    # The reporter's outputs through the contact results vs differences of the float rig in the plant state: at
+    # DM.osim's default pose only the lateral compartment touches. Step 1e-7 (at 1e-6 and 3e-7 the lateral force's
+    # differences err by 5e-4: the SAP step's own nonlinearity). Stated tolerance 1e-5 for the lateral force: with
+    # the rig's PD-held flexion Drake's AutoDiff SAP step differs from the differences by 2.3e-6 of max |J| in one
+    # column (a flexion-speed partial), the same at steps 1e-7, 3e-8 and 1e-8 — Drake's, not the reporter's (the
+    # knee plant without the PD actuator: 1.5e-8; the reporter alone on the small model above: ≤ 1e-8).
+    if not DM_OSIM.is_file():
+        pytest.skip(f"DM.osim not found at {DM_OSIM}")
+    from drake_limb.knee.rig import MakeKneeRig
+
+    rig = MakeKneeRig(osim_path=DM_OSIM, tibial_load_N=200.0)
+    assert not rig.diagram.ToAutoDiffXd().GetSubsystemByName(rig.plant.get_name()).get_joint_actuator(
+        rig.plant.GetJointActuatorIndices()[0]).has_controller()  # Drake drops the PD gains (plant.scalar_conversion)
+    x = rig.plant.GetPositionsAndVelocities(rig.plant.CreateDefaultContext())
+    value, J_ad, J_fd = _reporter_jacobian(rig.diagram, rig.plant, rig.reporter, x, h=1e-7)
+    names = [rig.reporter.get_output_port(i).get_name() for i in range(rig.reporter.num_output_ports())]
+    block = dict(zip(names, np.split(np.arange(len(value)), len(names))))
+    assert value[block["contact_area"]][1] > 0 and value[block["contact_area"]][0] == 0  # lateral only
+    _check_block("lateral_force", J_ad[block["lateral_force"]], J_fd[block["lateral_force"]], rtol=1e-5)
+    _check_block("lateral_cop", J_ad[block["lateral_cop"]], J_fd[block["lateral_cop"]])
+    for name, i in (("contact_area", 1), ("peak_pressure", 1)):
+        _check_block(name, J_ad[block[name]][i:i + 1], J_fd[block[name]][i:i + 1])
+    for name in ("medial_force", "patellofemoral_force"):  # out of contact: no derivative
+        assert not np.any(J_ad[block[name]])
