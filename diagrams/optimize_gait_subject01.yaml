@@ -47,3 +47,5 @@ optimization:
   max_iterations: 1000
   torque_scale: 10.0        # N m: the dynamics residual enters the NLP divided by this
   warm_start: strategy_a
+  tendon: rigid             # the collocation's stated simplification beside the elastic strategy A; the elastic
+                            # collocation (same muscles.tendon as the simulation): optimize_gait_subject01_elastic.yaml

@@ -31,17 +31,28 @@ Jacobian (how, stated):
       ∂τ_m/∂q_j = −(∂D/∂q_j)ᵀ F − Dᵀ (∂F/∂l ⊙ D_j + ∂F/∂v_MT ⊙ (∂D/∂q_j) v),   D = ∂l_MT/∂v
       ∂τ_m/∂v_j = −Dᵀ (∂F/∂v_MT ⊙ D_j),  ∂τ_m/∂a = −Dᵀ diag(∂F/∂a).
   Every joint is single-axis, so q̇ = v and ∂/∂q_j = ∂/∂v_j for the same coordinate.
+
+Elastic tendon (``tendon="elastic"``; De Groote et al. 2016's implicit formulation): the muscle variable of the
+residual is then the normalized tendon force F̃ᵀ instead of the activation, F_T = F_max F̃ᵀ, so
+∂τ_m/∂F̃ᵀ = −Dᵀ diag(F_max) and F_T has no length/speed partials (the path's change still enters through ∂D/∂q_j).
+The fiber equilibrium R(l_MT(q), v_MT(q, v), a, F̃ᵀ, dF̃ᵀ) = 0 (``partials.elastic_tendon_partials``) is its own
+residual (``fiber_equilibrium``), chained the same way:
+      ∂R/∂q_j = ∂R/∂l_MT ⊙ D_j + ∂R/∂v_MT ⊙ (∂D/∂q_j) v,   ∂R/∂v_j = ∂R/∂v_MT ⊙ D_j,   ∂R/∂(a, F̃ᵀ, dF̃ᵀ) diagonal.
+The path geometry with its ∂D/∂q_j is cached per (q, v) (``path_state``), so a knot's dynamics and fiber
+equilibrium share one path evaluation and one set of path differences.
 """
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from typing import NamedTuple
 
 import numpy as np
 from pydrake.multibody.tree import MultibodyForces
 
 from drake_limb.muscles.contraction import MuscleArrays
-from drake_limb.optimization.partials import rigid_tendon_force_partials
+from drake_limb.optimization.partials import (MuscleForcePartials, elastic_fiber_length, elastic_tendon_partials,
+                                              rigid_tendon_force_partials)
 from drake_limb.plant.inverse_dynamics import add_ground_force
 
 
@@ -50,7 +61,7 @@ class KnotResidual(NamedTuple):
     J_q: np.ndarray | None       # (k, k)
     J_v: np.ndarray | None
     J_vdot: np.ndarray | None
-    J_a: np.ndarray | None       # (k, n_muscles)
+    J_a: np.ndarray | None       # (k, n_muscles): w.r.t. the muscle variable (a; F̃ᵀ for the elastic tendon)
     inverse_dynamics: np.ndarray  # ID generalized forces of the tracked coordinates (k,)
     muscle_moment: np.ndarray    # τ_muscle (k,)
     muscle_force: np.ndarray     # F_T (n,)
@@ -114,20 +125,29 @@ class KnotDynamics:
         plant: a finalized continuous float ``MultibodyPlant`` (every joint single-axis).
         tracked: joint (coordinate) names whose equations are enforced and whose q, v, v̇ are variables.
         paths: ``MusclePaths`` on ``plant`` (or None: no muscles).
-        arrays: the muscles' ``MuscleArrays`` (rigid tendon).
+        arrays: the muscles' ``MuscleArrays``.
         grf_body: body the measured ground force acts on (or None).
         contacts: ``PlantContacts`` whose forces act on the plant (or None).
         fiber_damping: (n,) DeGrooteFregly2016 fiber damping β (or None: 0).
+        tendon: "rigid" (muscle variable a) or "elastic" (muscle variable F̃ᵀ, plus ``fiber_equilibrium``).
     """
 
+    TENDONS = ("rigid", "elastic")
+    PATH_CACHE = 512
+
     def __init__(self, plant, tracked, *, paths=None, arrays: MuscleArrays | None = None, grf_body: str | None = None,
-                 fd_step: float = 1e-6, path_fd_step: float = 1e-6, contacts=None, fiber_damping=None):
+                 fd_step: float = 1e-6, path_fd_step: float = 1e-6, contacts=None, fiber_damping=None,
+                 tendon: str = "rigid"):
         self.plant = plant
         self.tracked = list(tracked)
         self.qi = np.array([plant.GetJointByName(c).position_start() for c in self.tracked], dtype=int)
         self.vi = np.array([plant.GetJointByName(c).velocity_start() for c in self.tracked], dtype=int)
         if (paths is None) != (arrays is None):
             raise ValueError("KnotDynamics: give both paths and arrays, or neither")
+        if tendon not in self.TENDONS:
+            raise ValueError(f"KnotDynamics: tendon must be one of {self.TENDONS}, got {tendon!r}")
+        self.tendon = tendon
+        self._path_cache: OrderedDict = OrderedDict()
         self.paths, self.arrays = paths, arrays
         self.n_muscles = 0 if arrays is None else len(arrays)
         self._context = plant.CreateDefaultContext()
@@ -186,14 +206,83 @@ class KnotDynamics:
         return [(st.force[s].copy(), st.point[s].copy()) if s in active else None
                 for s in range(len(self.contacts.contacts))]
 
-    def _muscles(self, q, v, a):
-        g = self.paths.evaluate(q, v)
+    @property
+    def elastic(self) -> bool:
+        return self.tendon == "elastic" and self.n_muscles > 0
+
+    def path_state(self, q, v, derivatives: bool = False):
+        """(``PathGeometry`` at q, v; [∂D/∂q_j (n, nv) or None (zero) per tracked j] or None without
+        ``derivatives``), cached per (q, v): forward differences of D = ∂l_MT/∂v (module docstring)."""
+        key = (q.tobytes(), v.tobytes())
+        hit = self._path_cache.get(key)
+        if hit is not None and (hit[1] is not None or not derivatives):
+            return hit
+        g = hit[0] if hit is not None else self.paths.evaluate(q, v)
+        dDs = None
+        if derivatives:
+            D, qi, hp = g.dl_dv, self.qi, self._hp
+            dDs = [None] * self.k
+            for group in self.path_groups:
+                dq = np.zeros_like(q)
+                dq[qi[group]] = hp
+                Dp = self.paths.evaluate(q + dq).dl_dv
+                for j in group:
+                    rows = self.path_rows[j]
+                    dD = np.zeros_like(D)
+                    dD[rows] = (Dp[rows] - D[rows]) / hp
+                    dDs[j] = dD
+        if len(self._path_cache) >= self.PATH_CACHE:
+            self._path_cache.popitem(last=False)
+        self._path_cache[key] = (g, dDs)
+        return g, dDs
+
+    def _muscles(self, q, v, a, derivatives=False):
+        g, dDs = self.path_state(q, v, derivatives)
+        if self.elastic:   # a is F̃ᵀ: F_T = F_max F̃ᵀ
+            F, zero = self.arrays.F_max, np.zeros(self.n_muscles)
+            nl = elastic_fiber_length(g.length, a, self.arrays) / self.arrays.l_opt
+            return g, dDs, MuscleForcePartials(F * np.asarray(a, dtype=float), zero, zero, F.copy(), nl)
         p = rigid_tendon_force_partials(g.length, g.lengthening_speed, a, self.arrays, self.fiber_damping)
-        return g, p
+        return g, dDs, p
+
+    def equilibrium_pattern(self) -> list[tuple[int, int]]:
+        """Structural nonzeros of ``fiber_equilibrium``'s Jacobian w.r.t. [q_T, v_T, a, F̃ᵀ, dF̃ᵀ]: row m in column j
+        (q and v) only where muscle m's path depends on coordinate j; diagonal in a, F̃ᵀ, dF̃ᵀ."""
+        k, n = self.k, self.n_muscles
+        pattern = []
+        for j in range(k):
+            for m in self.path_rows[j]:
+                pattern += [(int(m), j), (int(m), k + j)]
+        for c in range(3):
+            pattern += [(m, 2 * k + c * n + m) for m in range(n)]
+        return sorted(pattern)
+
+    def fiber_equilibrium(self, q, v, a, ft, dft, *, jacobian: bool = True):
+        """Residual R (n,) of the elastic tendon's fiber equilibrium at full plant vectors q, v (module docstring),
+        activations a, normalized tendon forces F̃ᵀ and their rates dF̃ᵀ [1/s]; with ``jacobian`` also
+        J (n, 2k + 3n) w.r.t. [q_T, v_T, a, F̃ᵀ, dF̃ᵀ]; and the ``ElasticTendonPartials`` (fiber length, velocity)."""
+        q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
+        g, dDs = self.path_state(q, v, jacobian)
+        p = elastic_tendon_partials(g.length, g.lengthening_speed, a, ft, dft, self.arrays, self.fiber_damping)
+        if not jacobian:
+            return p.residual, None, p
+        k, n, vi = self.k, self.n_muscles, self.vi
+        D = g.dl_dv
+        J = np.zeros((n, 2 * k + 3 * n))
+        for j in range(k):
+            J[:, j] = p.d_length * D[:, vi[j]]
+            if dDs[j] is not None:
+                J[:, j] += p.d_speed * (dDs[j] @ v)
+            J[:, k + j] = p.d_speed * D[:, vi[j]]
+        idx = np.arange(n)
+        J[idx, 2 * k + idx] = p.d_activation
+        J[idx, 2 * k + n + idx] = p.d_force
+        J[idx, 2 * k + 2 * n + idx] = p.d_force_rate
+        return p.residual, J, p
 
     def evaluate(self, q, v, vdot, a, r, grf_row=None, *, jacobian: bool = True) -> KnotResidual:
         """Residual at full plant vectors q, v, v̇ (tracked entries = the knot's variables), activations a (n,),
-        reserves r (k,)."""
+        reserves r (k,). For the elastic tendon ``a`` is the normalized tendon force F̃ᵀ (n,)."""
         q, v, vdot = (np.array(x, dtype=float) for x in (q, v, vdot))
         qi, vi, k = self.qi, self.vi, self.k
         contact = self.contact_state(q, v, derivatives=jacobian) if self.contacts is not None else None
@@ -203,7 +292,7 @@ class KnotDynamics:
         id_T = tau[vi]
         n = self.n_muscles
         if n:
-            g, p = self._muscles(q, v, a)
+            g, dDs, p = self._muscles(q, v, a, derivatives=jacobian)
             D = g.dl_dv
             tau_m = -D[:, vi].T @ p.force
             force, nfl = p.force, p.norm_fiber_length
@@ -232,17 +321,7 @@ class KnotDynamics:
         if n:
             DT = D[:, vi]                       # (n, k)
             J_a = DT.T * p.d_activation[None, :]   # ∂e/∂a = −∂τ_m/∂a = Dᵀ diag(∂F/∂a)
-            hp = self._hp
-            dDs = [None] * k                     # ∂D/∂q_j (n, nv), forward differences; None: zero
-            for group in self.path_groups:
-                dq = np.zeros_like(q)
-                dq[qi[group]] = hp
-                Dp = self.paths.evaluate(q + dq).dl_dv
-                for j in group:
-                    rows = self.path_rows[j]
-                    dD = np.zeros_like(D)
-                    dD[rows] = (Dp[rows] - D[rows]) / hp
-                    dDs[j] = dD
+            # dDs: ∂D/∂q_j (n, nv) by forward differences (``path_state``); None: zero
             for j in range(k):
                 dF = p.d_length * D[:, vi[j]]
                 dtau_m = -DT.T @ dF

@@ -90,8 +90,9 @@ def write_optimization_results(sol: CollocationSolution, gp, out, *, log_a=None,
                                plots: bool = True, sto: bool = True, csv: bool = True,
                                extra_summary: dict | None = None) -> dict:
     """Write summary.json (run's summary + ``optimization`` report + ``comparison_with_strategy_a``), the
-    time series (.sto/.csv) and plots (tracking, activations, forces, comparison) into ``out``, whole or not at
-    all. Written also when the solver failed (``optimization.success`` false, status and largest violations)."""
+    time series (.sto/.csv; elastic tendon: also ``tendon_states``: F̃ᵀ, dF̃ᵀ, fiber length and velocity) and
+    plots (tracking, activations, forces, comparison) into ``out``, whole or not at all.
+    Written also when the solver failed (``optimization.success`` false, status and largest violations)."""
     log = solution_log(sol, gp, gp.scenario.name)
     comparison = compare_with_strategy_a(sol, log_a) if log_a is not None else None
     extra = {"wall_s_per_simulated_s": None,  # a solve, not a simulation: see optimization.solve_time_s
@@ -101,8 +102,17 @@ def write_optimization_results(sol: CollocationSolution, gp, out, *, log_a=None,
     states = {**{f"{c}_speed": sol.v[:, k] for k, c in enumerate(sol.tracked)},
               **{f"{c}_acceleration": sol.vdot[:, k] for k, c in enumerate(sol.tracked)},
               **{f"{c}_muscle_moment": sol.muscle_moment[:, k] for k, c in enumerate(sol.tracked)}}
+    series = {"collocation_states": states}
+    if sol.norm_tendon_force is not None:   # elastic tendon: F̃ᵀ, dF̃ᵀ [1/s], l_M [m], ṽ_M per muscle
+        tendon = {}
+        for j, m in enumerate(sol.muscles):
+            tendon[f"{m}_norm_tendon_force"] = sol.norm_tendon_force[:, j]
+            tendon[f"{m}_norm_tendon_force_rate"] = sol.norm_tendon_force_rate[:, j]
+            tendon[f"{m}_fiber_length"] = sol.fiber_length[:, j]
+            tendon[f"{m}_norm_fiber_velocity"] = sol.norm_fiber_velocity[:, j]
+        series["tendon_states"] = tendon
     plots_more = ([lambda folder: plot_comparison(sol, log_a, comparison, folder / "comparison_strategy_a.png")]
                   if comparison is not None else [])
     summary = write_results(log, out, rotational=rotational, plots=plots, sto=sto, csv=csv, extra_summary=extra,
-                            extra_series={"collocation_states": states}, extra_plots=plots_more)
+                            extra_series=series, extra_plots=plots_more)
     return summary

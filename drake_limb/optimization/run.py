@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 from drake_limb.optimization.results import write_optimization_results
-from drake_limb.optimization.tracking import (OptimizationSpec, build_gait_problem, load_optimization_scenario,
-                                              strategy_a_log, warm_start_from_log)
+from drake_limb.optimization.tracking import (OptimizationSpec, build_gait_problem, collocation_tendon,
+                                              load_optimization_scenario, strategy_a_log, warm_start_from_log)
 
+TENDON = {"rigid": "rigid tendon",
+          "elastic": "elastic tendon (De Groote 2016 implicit: normalized tendon force state, its rate a variable, "
+                     "fiber equilibrium at every knot)"}
 TRANSCRIPTION = ("trapezoidal direct collocation, implicit multibody dynamics (inverse-dynamics residual of the "
-                 "tracked coordinates at every knot), De Groote smooth activation dynamics, rigid tendon; "
+                 "tracked coordinates at every knot), De Groote smooth activation dynamics, {tendon}; "
                  "prescribed coordinates eliminated (filtered trial)")
 
 
@@ -27,11 +30,13 @@ def optimize(scenario_path, out, *, overrides: dict | None = None, spec: Optimiz
     summary = write_optimization_results(
         sol, gp, out, log_a=log_a, rotational=rotational, plots=bool(out_opts.get("plots", True)),
         sto=bool(out_opts.get("sto", True)), csv=bool(out_opts.get("csv", True)),
-        extra_summary={"transcription": TRANSCRIPTION, "optimization_settings": {
+        extra_summary={"transcription": TRANSCRIPTION.format(tendon=TENDON[gp.dynamics.tendon]),
+                       "optimization_settings": {
             "window_s": list(spec.window), "knots": spec.knots, "weights": vars(spec.weights),
             "reserve_limit_Nm": spec.reserve_limit, "solver": spec.solver, "tolerance": spec.tolerance,
             "max_iterations": spec.max_iterations, "warm_start": spec.warm_start,
-            "activation_bounds": list(spec.activation_bounds), "prescribe_tracked": spec.prescribe_tracked}})
+            "activation_bounds": list(spec.activation_bounds), "prescribe_tracked": spec.prescribe_tracked,
+            "tendon": collocation_tendon(scenario, spec)}})
     if not quiet:
         print(format_report(summary))
         print(f"results written to {out}")

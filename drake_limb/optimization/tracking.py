@@ -6,7 +6,8 @@ The scenario is a ``run`` scenario plus an ``optimization:`` block (defaults in 
       window: [0.75, 1.10]   # s, part of the trial solved (default: mid-stance, see below)
       knots: 21              # trapezoidal knots over the window
       weights: {activation: 1.0, tracking: 1000.0, reserve: 1.0, excitation: 0.001}
-                             # a², (q − q_ref)² [1/rad²], r² [1/(N m)²], (u − a)² (see CollocationWeights)
+                             # a², (q − q_ref)² [1/rad²], r² [1/(N m)²], (u − a)² (see CollocationWeights);
+                             # also tendon_force_rate (elastic tendon: (dF̃ᵀ/10)², default 0.01)
       reserve_limit: 200.0   # N m, |r| bound; null disables the reserves
       solver: snopt          # or ipopt
       tolerance: 1.0e-4      # optimality and feasibility (dynamics residual scaled by torque_scale)
@@ -14,10 +15,13 @@ The scenario is a ``run`` scenario plus an ``optimization:`` block (defaults in 
       torque_scale: 10.0     # N m
       warm_start: strategy_a # strategy-A simulation of the same scenario ("reference": trial + a = 0.05)
       prescribe_tracked: false  # true: tracked q, v follow the filtered trial exactly (muscle redundancy problem)
+      tendon: null           # null: the scenario's muscles.tendon (the simulation's); or rigid | elastic
 
 Model: the SAME description as the simulation, built as the continuous plant ``AddLimbPlant(None, ...,
-time_step=0.0)``; the same muscles (rigid tendon: the collocation's stated simplification — the default
-scenario's strategy A uses the elastic tendon; compare with that in mind), the same activation time constants
+time_step=0.0)``; the same muscles with the same tendon model as the simulation (``muscles.tendon``: rigid, or
+elastic = De Groote 2016's implicit formulation with the normalized tendon force as a state, on the curves the
+simulation uses; ``optimization.tendon`` overrides it, e.g. ``rigid`` beside an elastic strategy A, a stated
+simplification), the same activation time constants
 (``muscles:`` of the scenario), the same measured ground force on the same body, the same prescribed
 coordinates (pelvis, hip ad/rotation, subtalar, mtp: known functions of time from the filtered trial, eliminated).
 """
@@ -51,7 +55,7 @@ OPTIMIZATION_DEFAULTS = {
     "weights": {"activation": 1.0, "tracking": 1.0e3, "reserve": 1.0, "excitation": 1.0e-3},
     "reserve_limit": 200.0, "solver": "snopt", "tolerance": 1.0e-4, "max_iterations": 1000,
     "torque_scale": 10.0, "warm_start": "strategy_a", "activation_bounds": [0.02, 1.0],
-    "prescribe_tracked": False,
+    "prescribe_tracked": False, "tendon": None,
 }
 
 
@@ -68,6 +72,7 @@ class OptimizationSpec:
     warm_start: str
     activation_bounds: tuple[float, float]
     prescribe_tracked: bool = False
+    tendon: str | None = None   # None: the scenario's muscles.tendon
 
     @classmethod
     def from_dict(cls, d: dict, source: str = "optimization") -> "OptimizationSpec":
@@ -91,9 +96,10 @@ class OptimizationSpec:
         if isinstance(knots, bool) or not isinstance(knots, int) or knots < 3:
             raise InputError(f"optimization.knots must be an integer >= 3, got {knots!r}", source)
         weights = d["weights"]
-        if not isinstance(weights, dict) or set(weights) - {"activation", "tracking", "reserve", "excitation"}:
-            raise InputError("optimization.weights must map activation/tracking/reserve/excitation to numbers",
-                             source)
+        if not isinstance(weights, dict) or set(weights) - {"activation", "tracking", "reserve", "excitation",
+                                                            "tendon_force_rate"}:
+            raise InputError("optimization.weights must map activation/tracking/reserve/excitation/tendon_force_rate "
+                             "to numbers", source)
         for key, value in weights.items():
             if num(f"weights.{key}", value) < 0:
                 raise InputError(f"optimization.weights.{key} must be >= 0, got {value}", source)
@@ -108,6 +114,9 @@ class OptimizationSpec:
         if not 0 <= lo < hi <= 1:
             raise InputError(f"optimization.activation_bounds must satisfy 0 <= low < high <= 1, got {[lo, hi]}",
                              source)
+        if d["tendon"] not in (None, "rigid", "elastic"):
+            raise InputError(f"optimization.tendon must be null (the scenario's muscles.tendon), 'rigid' or "
+                             f"'elastic', got {d['tendon']!r}", source)
         mi = d["max_iterations"]
         if isinstance(mi, bool) or not isinstance(mi, int) or mi < 1:
             raise InputError(f"optimization.max_iterations must be a positive integer, got {mi!r}", source)
@@ -116,7 +125,7 @@ class OptimizationSpec:
                    reserve_limit=None if rl is None else float(rl), solver=d["solver"],
                    tolerance=num("tolerance", d["tolerance"], positive=True), max_iterations=mi,
                    torque_scale=num("torque_scale", d["torque_scale"], positive=True), warm_start=d["warm_start"],
-                   activation_bounds=(lo, hi), prescribe_tracked=bool(d["prescribe_tracked"]))
+                   activation_bounds=(lo, hi), prescribe_tracked=bool(d["prescribe_tracked"]), tendon=d["tendon"])
 
     def replace(self, **changes) -> "OptimizationSpec":
         return dataclasses.replace(self, **changes)
@@ -175,7 +184,8 @@ def build_gait_problem(scenario: Scenario, spec: OptimizationSpec) -> GaitProble
     paths = MusclePaths(plant, description.muscles, limb.coupled_offsets)
     arrays = MuscleArrays.from_muscles(description.muscles)
     tracked = model.tracked_coordinates
-    dyn = KnotDynamics(plant, tracked, paths=paths, arrays=arrays, grf_body=grf_body)
+    dyn = KnotDynamics(plant, tracked, paths=paths, arrays=arrays, grf_body=grf_body,
+                       tendon=collocation_tendon(scenario, spec))
     times = np.linspace(w0, w1, spec.knots)
     q_full = plant_positions(limb, trial, trial.q(times))
     v_full = plant_velocities(limb, trial, trial.q(times, 1))
@@ -193,10 +203,17 @@ def build_gait_problem(scenario: Scenario, spec: OptimizationSpec) -> GaitProble
                        scenario=scenario)
 
 
+def collocation_tendon(scenario: Scenario, spec: OptimizationSpec) -> str:
+    """The collocation's tendon model: ``optimization.tendon``, else the simulation's ``muscles.tendon``."""
+    return spec.tendon or scenario.get("muscles.tendon")
+
+
 def warm_start_from_log(gp: GaitProblem, log) -> None:
     """Initial guess from a strategy-A ``SimulationLog`` interpolated to the knots: q, v (plant state; the
     simulation plant is built from the same description, so its state ordering is the same), v̇ (gradient of the
-    interpolated v), activations, excitations, reserve moments."""
+    interpolated v), activations, excitations, reserve moments; for the elastic tendon F̃ᵀ = logged tendon
+    force / F_max and dF̃ᵀ its gradient over the knots (the static equilibrium at the logged activations where the
+    log's tendon was rigid: its force then is not an elastic tendon's)."""
     t = gp.times
     if log.time[0] > t[0] + 1e-9 or log.time[-1] < t[-1] - 1e-9:
         raise InputError(f"the strategy-A log [{log.time[0]:.3f}, {log.time[-1]:.3f}] s does not cover the window")
@@ -215,6 +232,14 @@ def warm_start_from_log(gp: GaitProblem, log) -> None:
     if gp.spec.prescribe_tracked:
         q, v, vdot = gp.problem.q_full[:, dyn.qi], gp.problem.v_full[:, dyn.vi], gp.problem.vdot_full[:, dyn.vi]
     gp.problem.set_initial_guess(q=q, v=v, vdot=vdot, a=a, u=u, r=r)
+    if gp.problem.elastic:
+        if gp.scenario.get("muscles.tendon") == "elastic":
+            F = gp.dynamics.arrays.F_max
+            order = [log.muscles.index(m) for m in gp.problem.muscles]
+            ft = interp(np.asarray(log.tendon_force)[:, order]) / F[None, :]
+        else:
+            ft = gp.problem.equilibrium_tendon_force(a)
+        gp.problem.set_initial_guess(ft=ft, dft=np.gradient(ft, t, axis=0))
 
 
 def strategy_a_log(scenario: Scenario, spec: OptimizationSpec):

@@ -18,6 +18,18 @@ Transcription (trapezoidal rule on N knots t_0 … t_{N−1}, intervals h_i = t_
     optional endpoint equalities X_0[j] = X_{N−1}[j'] (``add_endpoint_equalities``: periodicity / left-right
     symmetry of a half gait cycle, as MocoPeriodicityGoal), linear.
 
+Elastic tendon (``KnotDynamics(tendon="elastic")``; De Groote et al. 2016's implicit formulation, METHODS §6):
+per muscle also the normalized tendon force F̃ᵀ_i (state) and its rate dF̃ᵀ_i (a variable, scaled as De Groote:
+s_i = dF̃ᵀ_i / 10), with
+    F̃ᵀ_{i+1} − F̃ᵀ_i = h_i/2 (dF̃ᵀ_i + dF̃ᵀ_{i+1})                (linear)
+    R(l_MT(q_i), v_MT(q_i, v_i), a_i, F̃ᵀ_i, dF̃ᵀ_i) = 0           fiber equilibrium at every knot
+    R = F̃ᵀ − (a f_L(l̃_M) f_V(ṽ_M) + f_PE(l̃_M) + β ṽ_M) cos α,  l̃_M, ṽ_M through l_T = l_TS f_T⁻¹(F̃ᵀ)
+    (``partials.elastic_tendon_partials``: the curves ``drake_limb.muscles.elastic_tendon`` simulates with),
+    0 ≤ F̃ᵀ ≤ 5 (OpenSim's bounds; the simulation clamps f_T at 0 below slack), |dF̃ᵀ| ≤ 100 /s,
+and the muscle force in the dynamics residual is F_max F̃ᵀ (the residual's muscle variable is F̃ᵀ instead of a);
+cost + Σ_i w_i w_dF Σ_m (dF̃ᵀ_im/10)² (``CollocationWeights.tendon_force_rate``). The equilibrium rows' Jacobian
+pattern is declared as well (row m: the coordinates muscle m's path depends on, and its own a, F̃ᵀ, dF̃ᵀ).
+
 Prescribed coordinates are not variables: their q, v, v̇ per knot are given (known functions of time), and
 their equations of motion are not enforced (the prescribed motion supplies whatever they need, reported).
 
@@ -50,6 +62,21 @@ from drake_limb.optimization.partials import activation_dynamics_partials
 SOLVERS = ("snopt", "ipopt")
 
 
+def check_reference_in_range(names, times, q_reference, lo, hi, tolerance: float = 1e-6) -> None:
+    """Refuse a tracking reference outside the coordinates' ranges (the collocation bounds q by them, so such a
+    reference cannot be tracked and, with prescribed kinematics, is infeasible): InputError naming the coordinate,
+    the first knot time, the value and the range [deg]."""
+    q = np.asarray(q_reference, dtype=float)
+    for j, name in enumerate(names):
+        out = np.flatnonzero((q[:, j] < lo[j] - tolerance) | (q[:, j] > hi[j] + tolerance))
+        if out.size:
+            i = out[0]
+            raise InputError(f"the reference {name} = {np.degrees(q[i, j]):.2f} deg at t = {times[i]:.3f} s "
+                             f"({out.size} of {len(q)} knots) is outside the coordinate's range "
+                             f"[{np.degrees(lo[j]):.2f}, {np.degrees(hi[j]):.2f}] deg: choose a window inside the "
+                             f"range, or widen the range in the model if the motion is real")
+
+
 @dataclass(frozen=True)
 class CollocationWeights:
     """Cost weights: activation (per a²), tracking w_q [1/rad²] (per (q − q_ref)²), reserve w_r [1/(N·m)²],
@@ -57,7 +84,11 @@ class CollocationWeights:
 
     The excitation term is an addition to METHODS §6's cost, stated: the cost has no u, and the trapezoidal
     activation defect leaves a null mode (f(u_i, a_i) = −f(u_{i+1}, a_{i+1}): u rings about a at constant a),
-    which w_u = 1e-3 removes; it is zero at any steady state (u = a) and reported as its own term."""
+    which w_u = 1e-3 removes; it is zero at any steady state (u = a) and reported as its own term.
+    The elastic tendon's defect F̃ᵀ_{i+1} − F̃ᵀ_i = h/2 (dF̃ᵀ_i + dF̃ᵀ_{i+1}) has the same mode (dF̃ᵀ alternating at
+    constant F̃ᵀ; with two synergists their forces then alternate in antiphase): w_dF = 0.01 on the scaled rate
+    (dF̃ᵀ/10)², the weight and scaling of De Groote et al.'s own solver (KULeuvenNeuromechanics
+    MuscleRedundancySolver, ``w2 = 0.01``, ``scaling.dFTtilde = 10``), also reported as its own term."""
 
     activation: float = 1.0
     tracking: float = 1.0e3
@@ -66,6 +97,7 @@ class CollocationWeights:
     speed_tracking: float = 0.0   # w_v [s²/rad²] per (v − v_ref)²
     excitation_effort: float = 0.0  # w_e per u²
     grf_tracking: float = 0.0     # w_F [1/N] per |ΔF|² / (m g)
+    tendon_force_rate: float = 0.01  # w_dF per (dF̃ᵀ/10)² (elastic tendon only; see below)
 
 
 @dataclass
@@ -98,9 +130,15 @@ class CollocationSolution:
     max_violation: dict
     violations: list = field(default_factory=list)  # the worst constraint per group (descending)
     contact_force: np.ndarray | None = None  # (N, groups, 3) [N] summed smooth-contact force per group
+    tendon: str = "rigid"
+    # elastic tendon only (None for the rigid tendon): F̃ᵀ (N, n), dF̃ᵀ [1/s], fiber length l_M [m], ṽ_M
+    norm_tendon_force: np.ndarray | None = None
+    norm_tendon_force_rate: np.ndarray | None = None
+    fiber_length: np.ndarray | None = None
+    norm_fiber_velocity: np.ndarray | None = None
 
     def report(self) -> dict:
-        return {"solver": self.solver, "status": self.status, "success": self.success,
+        return {"solver": self.solver, "tendon": self.tendon, "status": self.status, "success": self.success,
                 "iterations": self.iterations, "function_evaluations": self.function_evaluations,
                 "solve_time_s": self.solve_time, "objective": self.objective,
                 "objective_terms": self.objective_terms, "max_violation": self.max_violation,
@@ -139,14 +177,18 @@ class TrapezoidalTracking:
             plane normal to it (MocoContactTrackingGoal "plane" projection).
         activation_smoothing: b of the activation dynamics' tanh switch (10; OpenSim 4.6's DeGrooteFregly2016Muscle
             ``activation_dynamics_smoothing`` defaults to 0.1).
+        tendon_force_bounds: (lo, hi) of F̃ᵀ; tendon_force_rate_bound: |dF̃ᵀ| ≤ it [1/s] (elastic tendon only).
     """
+
+    FORCE_RATE_SCALE = 10.0   # s = dF̃ᵀ / 10 (De Groote et al. 2016's scaling of the tendon force derivative)
 
     def __init__(self, dynamics: KnotDynamics, times, q_full, v_full, vdot_full, q_reference, *, grf=None,
                  tau_act=None, tau_deact=None, weights: CollocationWeights = CollocationWeights(),
                  activation_bounds=(0.02, 1.0), reserve_bound: float | None = 100.0, q_bounds=None,
                  boundary: dict | None = None, torque_scale: float = 10.0, muscles: list[str] | None = None,
                  v_reference=None, grf_reference=None, grf_groups=None, grf_normalization: float = 1.0,
-                 grf_plane_normal=(0.0, 0.0, 1.0), activation_smoothing: float = 10.0):
+                 grf_plane_normal=(0.0, 0.0, 1.0), activation_smoothing: float = 10.0,
+                 tendon_force_bounds=(0.0, 5.0), tendon_force_rate_bound: float = 100.0):
         self.dyn = dynamics
         self.times = np.asarray(times, dtype=float)
         N = len(self.times)
@@ -193,6 +235,14 @@ class TrapezoidalTracking:
         self.A = prog.NewContinuousVariables(N, n, "a") if n else np.zeros((N, 0), dtype=object)
         self.U = prog.NewContinuousVariables(N, n, "u") if n else np.zeros((N, 0), dtype=object)
         self.R = prog.NewContinuousVariables(N, k, "r")
+        self.elastic = bool(getattr(dynamics, "elastic", False))
+        self.tendon_force_bounds = tuple(float(b) for b in tendon_force_bounds)
+        self.tendon_force_rate_bound = float(tendon_force_rate_bound)
+        if self.elastic:
+            self.FT = prog.NewContinuousVariables(N, n, "ft")     # F̃ᵀ
+            self.S = prog.NewContinuousVariables(N, n, "dft_s")   # dF̃ᵀ / FORCE_RATE_SCALE
+        else:
+            self.FT = self.S = np.zeros((N, 0), dtype=object)
         self._bindings = []  # (group, knot, binding, scale, labels)
 
         # Variable scaling (SNOPT and IPOPT honour it): speeds ~ 5 rad/s, accelerations ~ 50 rad/s².
@@ -222,9 +272,26 @@ class TrapezoidalTracking:
             # row m depends on a_i[m], u_i[m], a_{i+1}[m], u_{i+1}[m] only (diagonal blocks)
             b.evaluator().SetGradientSparsityPattern([(m, c * n + m) for m in range(n) for c in range(4)])
             self._bindings.append(("activation_defect", i, b, 1.0, self.muscles))
-        # Implicit dynamics per knot.
+        # Elastic tendon: tendon-force defects (linear) and the fiber equilibrium per knot.
+        if self.elastic:
+            c = self.FORCE_RATE_SCALE
+            eye = np.eye(n)
+            for i in range(N - 1):
+                hi = self.h[i]
+                b = prog.AddLinearEqualityConstraint(
+                    np.hstack([eye, -eye, -hi / 2 * c * eye, -hi / 2 * c * eye]), np.zeros(n),
+                    np.concatenate([self.FT[i + 1], self.FT[i], self.S[i], self.S[i + 1]]))
+                self._bindings.append(("tendon_force_defect", i, b, 1.0, self.muscles))
+            for i in range(N):
+                vars_ = np.concatenate([self.Q[i], self.V[i], self.A[i], self.FT[i], self.S[i]])
+                b = prog.AddConstraint(self._fiber_equilibrium(i), np.zeros(n), np.zeros(n), vars_,
+                                       description=f"fiber_equilibrium_{i}")
+                b.evaluator().SetGradientSparsityPattern(dynamics.equilibrium_pattern())
+                self._bindings.append(("fiber_equilibrium", i, b, 1.0, self.muscles))
+        # Implicit dynamics per knot (muscle variable: a, or F̃ᵀ for the elastic tendon).
+        M = self.FT if self.elastic else self.A
         for i in range(N):
-            vars_ = np.concatenate([self.Q[i], self.V[i], self.Vd[i], self.A[i], self.R[i]])
+            vars_ = np.concatenate([self.Q[i], self.V[i], self.Vd[i], M[i], self.R[i]])
             b = prog.AddConstraint(self._dynamics(i), np.zeros(k), np.zeros(k), vars_,
                                    description=f"dynamics_{i}")
             b.evaluator().SetGradientSparsityPattern(dynamics.jacobian_pattern())
@@ -235,11 +302,16 @@ class TrapezoidalTracking:
         if n:
             prog.AddBoundingBoxConstraint(lo, hi, self.A.ravel())
             prog.AddBoundingBoxConstraint(lo, hi, self.U.ravel())
+        if self.elastic:
+            prog.AddBoundingBoxConstraint(*self.tendon_force_bounds, self.FT.ravel())
+            sb = self.tendon_force_rate_bound / self.FORCE_RATE_SCALE
+            prog.AddBoundingBoxConstraint(-sb, sb, self.S.ravel())
         rb = np.broadcast_to(np.zeros(k) if reserve_bound is None else np.asarray(reserve_bound, dtype=float), (k,))
         for i in range(N):
             prog.AddBoundingBoxConstraint(-rb, rb, self.R[i])
         if q_bounds is not None:
             qlo, qhi = (np.asarray(b, dtype=float) for b in q_bounds)
+            check_reference_in_range(dynamics.tracked, self.times, self.q_reference, qlo, qhi)
             for i in range(N):
                 prog.AddBoundingBoxConstraint(qlo, qhi, self.Q[i])
         for where, row in (("initial", 0), ("final", N - 1)):
@@ -286,11 +358,17 @@ class TrapezoidalTracking:
                                       is_convex=True)
             if weights.grf_tracking:
                 prog.AddCost(self._grf_cost(i), np.concatenate([self.Q[i], self.V[i]]))
+            if self.elastic and weights.tendon_force_rate:
+                prog.AddQuadraticCost(2 * wi * weights.tendon_force_rate * np.eye(n), np.zeros(n), self.S[i],
+                                      is_convex=True)
 
         # Default initial guess: the given tracked entries, activations at the lower bound.
         self.set_initial_guess(q=self.q_full[:, dynamics.qi], v=self.v_full[:, dynamics.vi],
                                vdot=self.vdot_full[:, dynamics.vi], a=np.full((N, n), max(lo, 0.05)),
                                u=np.full((N, n), max(lo, 0.05)), r=np.zeros((N, k)))
+        if self.elastic:   # the static fiber–tendon equilibrium at that guess
+            ft = self.equilibrium_tendon_force(np.full((N, n), max(lo, 0.05)))
+            self.set_initial_guess(ft=ft, dft=np.gradient(ft, self.times, axis=0))
 
     def fix_kinematics(self, q, v, vdot=None) -> None:
         """Make the tracked coordinates follow q (N, k), v (N, k) exactly (bounds q_i = q, v_i = v): the muscle
@@ -317,6 +395,8 @@ class TrapezoidalTracking:
         mirror of b (MocoPeriodicityGoalPair(initial, final))."""
         table = {"q": (self.Q, self.dyn.tracked), "v": (self.V, self.dyn.tracked), "r": (self.R, self.dyn.tracked),
                  "a": (self.A, self.muscles), "u": (self.U, self.muscles)}
+        if self.elastic:
+            table["ft"] = (self.FT, self.muscles)
         for kind, first, last in pairs:
             if kind not in table:
                 raise InputError(f"endpoint equality kind must be one of {sorted(table)}, got {kind!r}")
@@ -368,7 +448,8 @@ class TrapezoidalTracking:
         return qf, vf, vdf
 
     def knot_residual(self, i, x, jacobian=True):
-        """Residual (unscaled) and Jacobian (k, 3k + n + k) at knot i for the local variables x."""
+        """Residual (unscaled) and Jacobian (k, 3k + n + k) at knot i for the local variables x = [q, v, v̇, a, r]
+        (elastic tendon: [q, v, v̇, F̃ᵀ, r])."""
         k, n = self.k, self.n
         q, v, vd, a, r = x[:k], x[k:2 * k], x[2 * k:3 * k], x[3 * k:3 * k + n], x[3 * k + n:]
         qf, vf, vdf = self._plant_vectors(i, q, v, vd)
@@ -387,6 +468,41 @@ class TrapezoidalTracking:
             res, J = self.knot_residual(i, xv, jacobian=x.dtype == object)
             return _autodiff_out(x, res.value / self.torque_scale, None if J is None else J / self.torque_scale)
         return constraint
+
+    def fiber_equilibrium(self, i, x, jacobian=True):
+        """Fiber-equilibrium residual (n,) and Jacobian (n, 2k + 3n) at knot i for x = [q, v, a, F̃ᵀ, dF̃ᵀ] (dF̃ᵀ in
+        1/s, unscaled), and the ``ElasticTendonPartials`` (fiber length and velocity)."""
+        k, n = self.k, self.n
+        q, v = x[:k], x[k:2 * k]
+        a, ft, dft = x[2 * k:2 * k + n], x[2 * k + n:2 * k + 2 * n], x[2 * k + 2 * n:]
+        qf, vf, _ = self._plant_vectors(i, q, v, np.zeros(k))
+        return self.dyn.fiber_equilibrium(qf, vf, a, ft, dft, jacobian=jacobian)
+
+    def _fiber_equilibrium(self, i):
+        k, n, c = self.k, self.n, self.FORCE_RATE_SCALE
+
+        def constraint(x):
+            xv = ExtractValue(x).ravel() if x.dtype == object else np.array(x, dtype=float)
+            xv[2 * k + 2 * n:] *= c            # the variable is dF̃ᵀ / c
+            value, J, _ = self.fiber_equilibrium(i, xv, jacobian=x.dtype == object)
+            if J is not None:
+                J[:, 2 * k + 2 * n:] *= c
+            return _autodiff_out(x, value, J)
+        return constraint
+
+    def equilibrium_tendon_force(self, a) -> np.ndarray:
+        """(N, n) F̃ᵀ of the static fiber–tendon equilibrium (``contraction.elastic_tendon_equilibrium``, zero fiber
+        velocity) at activations a (N, n) and the current default tracked q (the given ``q_full``); where it has
+        no root in [0, 5], the rigid tendon's force / F_max (clipped to the bounds)."""
+        from drake_limb.muscles.contraction import elastic_tendon_equilibrium, rigid_tendon_force, rigid_tendon_state
+
+        arrays, out = self.dyn.arrays, np.zeros((self.N, self.n))
+        for i in range(self.N):
+            g = self.dyn.paths.evaluate(self.q_full[i], self.v_full[i])
+            eq = elastic_tendon_equilibrium(a[i], g.length, arrays)
+            rigid = rigid_tendon_force(a[i], rigid_tendon_state(g.length, 0.0 * g.length, arrays), arrays)
+            out[i] = np.where(eq.converged, eq.norm_tendon_force, rigid.tendon_force / arrays.F_max)
+        return np.clip(out, *self.tendon_force_bounds)
 
     def activation_defect(self, i, x):
         """Value and Jacobian (n, 4n) of a_{i+1} − a_i − h/2 (f_i + f_{i+1}) for x = [a_i, u_i, a_{i+1}, u_{i+1}]."""
@@ -408,8 +524,14 @@ class TrapezoidalTracking:
         return constraint
 
     # ---------------------------------------------------------------------------------------------------------
-    def set_initial_guess(self, *, q=None, v=None, vdot=None, a=None, u=None, r=None):
-        for X, val in ((self.Q, q), (self.V, v), (self.Vd, vdot), (self.A, a), (self.U, u), (self.R, r)):
+    def set_initial_guess(self, *, q=None, v=None, vdot=None, a=None, u=None, r=None, ft=None, dft=None):
+        """Initial values per knot; ft: F̃ᵀ (N, n), dft: dF̃ᵀ [1/s] (elastic tendon; clipped to the bounds)."""
+        if self.elastic:
+            ft = None if ft is None else np.clip(ft, *self.tendon_force_bounds)
+            sb = self.tendon_force_rate_bound
+            dft = None if dft is None else np.clip(dft, -sb, sb) / self.FORCE_RATE_SCALE
+        for X, val in ((self.Q, q), (self.V, v), (self.Vd, vdot), (self.A, a), (self.U, u), (self.R, r),
+                       (self.FT, ft), (self.S, dft)):
             if val is not None and X.size:
                 self.prog.SetInitialGuess(X, np.asarray(val, dtype=float).reshape(X.shape))
 
@@ -480,16 +602,22 @@ class TrapezoidalTracking:
         """Evaluate a decision vector: trajectories, objective terms and constraint violations."""
         x = np.asarray(x, dtype=float)
         val = lambda X: self._values(X, x)  # noqa: E731
-        q, v, vd, a, u, r = (np.asarray(val(X), dtype=float).reshape(X.shape)
-                             for X in (self.Q, self.V, self.Vd, self.A, self.U, self.R))
+        q, v, vd, a, u, r, ft, s = (np.asarray(val(X), dtype=float).reshape(X.shape)
+                                    for X in (self.Q, self.V, self.Vd, self.A, self.U, self.R, self.FT, self.S))
+        dft = s * self.FORCE_RATE_SCALE
         N, k, n = self.N, self.k, self.n
+        lm, nvel = (np.zeros((N, n)), np.zeros((N, n))) if self.elastic else (None, None)
         force, nfl = np.zeros((N, n)), np.zeros((N, n))
         mom, idm = np.zeros((N, k)), np.zeros((N, k))
         qf_all, vf_all = self.q_full.copy(), self.v_full.copy()
         G = len(self.grf_groups) if self.dyn.contacts is not None else 0
         contact = np.zeros((N, G, 3))
         for i in range(N):
-            res, _ = self.knot_residual(i, np.concatenate([q[i], v[i], vd[i], a[i], r[i]]), jacobian=False)
+            res, _ = self.knot_residual(i, np.concatenate([q[i], v[i], vd[i], ft[i] if self.elastic else a[i], r[i]]),
+                                        jacobian=False)
+            if self.elastic:
+                *_, pe = self.fiber_equilibrium(i, np.concatenate([q[i], v[i], a[i], ft[i], dft[i]]), jacobian=False)
+                lm[i], nvel[i] = pe.fiber_length, pe.norm_fiber_velocity
             force[i], nfl[i], mom[i], idm[i] = res.muscle_force, res.norm_fiber_length, res.muscle_moment, \
                 res.inverse_dynamics
             qf_all[i, self.dyn.qi], vf_all[i, self.dyn.vi] = q[i], v[i]
@@ -506,6 +634,8 @@ class TrapezoidalTracking:
             terms["speed_tracking"] = float(W.speed_tracking * np.sum(w[:, None] * (v - self.v_reference) ** 2))
         if n and W.excitation_effort:
             terms["excitation_effort"] = float(W.excitation_effort * np.sum(w[:, None] * u**2))
+        if self.elastic and W.tendon_force_rate:
+            terms["tendon_force_rate"] = float(W.tendon_force_rate * np.sum(w[:, None] * s**2))
         if W.grf_tracking:
             err = (contact - self.grf_reference) @ self.grf_projection.T
             terms["grf_tracking"] = float(W.grf_tracking / self.grf_normalization
@@ -528,7 +658,9 @@ class TrapezoidalTracking:
             iterations=iterations, function_evaluations=function_evaluations, solve_time=solve_time,
             objective=float(sum(val for key, val in terms.items() if key != "unweighted")),
             objective_terms=terms,
-            max_violation=max_violation, violations=worst, contact_force=contact if G else None)
+            max_violation=max_violation, violations=worst, contact_force=contact if G else None,
+            tendon="elastic" if self.elastic else "rigid", norm_tendon_force=ft if self.elastic else None,
+            norm_tendon_force_rate=dft if self.elastic else None, fiber_length=lm, norm_fiber_velocity=nvel)
 
     def _reserve_limits(self) -> np.ndarray:
         rb = np.zeros(self.k) if self.reserve_bound is None else np.asarray(self.reserve_bound, dtype=float)
@@ -546,7 +678,8 @@ class TrapezoidalTracking:
         units = {"dynamics": "N m", "q_defect": "rad", "v_defect": "rad/s", "activation_defect": "-",
                  "initial_q": "rad", "final_q": "rad", "initial_v": "rad/s", "final_v": "rad/s",
                  "fixed_q": "rad", "fixed_v": "rad/s", "fixed_vdot": "rad/s2", "endpoint_q": "rad",
-                 "endpoint_v": "rad/s", "endpoint_a": "-", "endpoint_u": "-", "endpoint_r": "N m"}
+                 "endpoint_v": "rad/s", "endpoint_a": "-", "endpoint_u": "-", "endpoint_r": "N m",
+                 "endpoint_ft": "-", "tendon_force_defect": "-", "fiber_equilibrium": "-"}
         for group, i, b, scale, labels in self._bindings:
             value = np.atleast_1d(self.prog.EvalBinding(b, x))
             lo, hi = b.evaluator().lower_bound(), b.evaluator().upper_bound()
@@ -561,7 +694,10 @@ class TrapezoidalTracking:
                 ("activation_bounds", self.A, lo_a, hi_a, self.muscles, "-"),
                 ("excitation_bounds", self.U, lo_a, hi_a, self.muscles, "-"),
                 ("reserve_bounds", self.R, -self._reserve_limits(), self._reserve_limits(),
-                 list(self.dyn.tracked), "N m")):
+                 list(self.dyn.tracked), "N m"),
+                ("tendon_force_bounds", self.FT, *self.tendon_force_bounds, self.muscles, "-"),
+                ("tendon_force_rate_bounds", self.S, -self.tendon_force_rate_bound / self.FORCE_RATE_SCALE,
+                 self.tendon_force_rate_bound / self.FORCE_RATE_SCALE, self.muscles, "-")):
             if not X.size:
                 continue
             vals = self._values(X, x)

@@ -8,6 +8,7 @@ import pytest
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import PrismaticJoint, RevoluteJoint, SpatialInertia, UnitInertia
 
+from drake_limb.errors import InputError
 from drake_limb.model.description import Muscle, PathPoint
 from drake_limb.muscles import curves
 from drake_limb.muscles.contraction import MuscleArrays
@@ -117,6 +118,17 @@ def test_infeasible_activation_bound_is_reported_not_raised():
     # the muscle at its bound falls short by about half the gravity moment
     assert worst["violation"] > 0.3 * M_ARM * G * L_COM
     assert sol.report()["largest_violations"][0]["constraint"] == "dynamics"
+
+
+def test_reference_outside_the_range_is_refused_before_solving():
+    plant, dyn = _arm()
+    t = np.linspace(0.0, 0.2, 5)
+    z = np.zeros((5, 1))
+    ref = np.radians([[0.0], [10.0], [25.0], [40.0], [10.0]])
+    with pytest.raises(InputError, match=r"reference theta = 25\.00 deg at t = 0\.100 s \(2 of 5 knots\).*"
+                                         r"\[-20\.00, 20\.00\] deg"):
+        TrapezoidalTracking(dyn, t, z, z, z, ref, q_bounds=([np.radians(-20.0)], [np.radians(20.0)]),
+                            muscles=["lifter"])
 
 
 # ----------------------------------------------------------------------------------------------------------------
