@@ -211,7 +211,11 @@ class Muscle:
     max_isometric_force F_max [N] > 0; optimal_fiber_length l_opt [m] > 0; tendon_slack_length l_TS [m] > 0;
     pennation_angle_at_optimal α0 [rad] in [0, π/2); max_contraction_velocity v_max [l_opt/s] > 0 (default 10);
     tendon_strain_at_one_norm_force (default 0.049); passive_fiber_strain_at_one_norm_force (default 0.6);
-    activation / deactivation time constants [s] (defaults 0.010 / 0.040, Razu & Guess 2018).
+    activation / deactivation time constants [s] (defaults 0.010 / 0.040, Razu & Guess 2018);
+    passive_fiber_zero_length: normalized fiber length where the passive force reaches 0, in [0.2, 1 + passive
+    strain) (default 0.2, De Groote; 1.0 = Thelen 2003 / Millard 2012's default curve, 0 below l_opt);
+    fiber_damping β ≥ 0 [F_max per unit normalized fiber velocity] (default 0; Millard2012EquilibriumMuscle's:
+    0.1).
     """
 
     name: str
@@ -226,6 +230,8 @@ class Muscle:
     activation_time_constant: float = 0.010
     deactivation_time_constant: float = 0.040
     wraps: tuple[WrapSurface, ...] = ()
+    passive_fiber_zero_length: float = 0.2
+    fiber_damping: float = 0.0
 
     def __post_init__(self):
         for field_name in ("max_isometric_force", "optimal_fiber_length", "tendon_slack_length",
@@ -235,6 +241,11 @@ class Muscle:
             value = getattr(self, field_name)
             if not np.isfinite(value) or value <= 0:
                 raise InputError(f"muscle {self.name!r}: {field_name} must be positive, got {value}")
+        if not 0.2 <= self.passive_fiber_zero_length < 1.0 + self.passive_fiber_strain_at_one_norm_force:
+            raise InputError(f"muscle {self.name!r}: passive_fiber_zero_length must be in [0.2, 1 + "
+                             f"passive_fiber_strain_at_one_norm_force), got {self.passive_fiber_zero_length}")
+        if not np.isfinite(self.fiber_damping) or self.fiber_damping < 0:
+            raise InputError(f"muscle {self.name!r}: fiber_damping must be >= 0, got {self.fiber_damping}")
         if not 0 <= self.pennation_angle_at_optimal < np.pi / 2:
             raise InputError(f"muscle {self.name!r}: pennation_angle_at_optimal must be in [0, pi/2) rad, "
                              f"got {self.pennation_angle_at_optimal}")

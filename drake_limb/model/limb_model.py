@@ -78,7 +78,8 @@ def load_limb_model(path, *, mass: float | None = None, height: float | None = N
 
 
 _MUSCLE_FIELDS = ("max_isometric_force", "optimal_fiber_length", "tendon_slack_length", "max_contraction_velocity",
-                  "tendon_strain_at_one_norm_force", "passive_fiber_strain_at_one_norm_force")
+                  "tendon_strain_at_one_norm_force", "passive_fiber_strain_at_one_norm_force",
+                  "passive_fiber_zero_length", "fiber_damping")
 
 
 def _adjust(model: LimbModel, spec: dict, src: str) -> LimbModel:

@@ -8,7 +8,9 @@ Conventions of OpenSim ``DeGrooteFregly2016Muscle`` (``calcMuscleLengthInfoHelpe
   l_M = sqrt((l_MT - l_TS)^2 + w^2), cos α = (l_MT - l_TS)/l_M;
 - fiber velocity v_M = v_MT cos α (rigid tendon: fiber velocity along the tendon is v_MT), normalized
   ṽ_M = v_M/(v_max l_opt), v_max in optimal fiber lengths per second;
-- Hill-type force F_M = F_max (a f_L f_V + f_PE), tendon force F_T = F_M cos α.
+- Hill-type force F_M = F_max (a f_L f_V + f_PE + β ṽ_M), tendon force F_T = F_M cos α; β is the fiber damping
+  (default 0, as DeGrooteFregly2016Muscle; OpenSim's Millard2012EquilibriumMuscle defaults to 0.1, Millard et al.
+  2013 eq. with damping); f_PE is 0 below ``passive_zero_length`` when that is above 0.2 (curves.py).
 
 ``rigid_tendon_state`` and ``rigid_tendon_force`` are scalar-generic (float or AutoDiffXd lengths/velocities and
 activations; the per-muscle parameters are float arrays). ``elastic_tendon_equilibrium`` is float-only.
@@ -46,6 +48,8 @@ class MuscleArrays:
     tau_act: np.ndarray
     tau_deact: np.ndarray
     width: np.ndarray  # l_opt sin α0
+    passive_zero_length: np.ndarray | float = curves.MIN_NORM_FIBER_LENGTH  # l̃_M where f_PE = 0
+    fiber_damping: np.ndarray | float = 0.0  # β, in F_max per unit ṽ_M
 
     @classmethod
     def from_muscles(cls, muscles: Sequence[Muscle]) -> "MuscleArrays":
@@ -66,6 +70,7 @@ class MuscleArrays:
             v_max=col("max_contraction_velocity"), tendon_strain=col("tendon_strain_at_one_norm_force"),
             passive_strain=col("passive_fiber_strain_at_one_norm_force"),
             tau_act=col("activation_time_constant"), tau_deact=col("deactivation_time_constant"), width=width,
+            passive_zero_length=col("passive_fiber_zero_length"), fiber_damping=col("fiber_damping"),
         )
 
     def __len__(self) -> int:
@@ -103,18 +108,19 @@ def rigid_tendon_state(l_mt, v_mt, arrays: MuscleArrays) -> RigidTendonState:
     return RigidTendonState(
         fiber_length=l_m, norm_fiber_length=norm_l, cos_pennation=cos_a, fiber_velocity=v_m,
         norm_fiber_velocity=norm_v, f_L=curves.active_force_length(norm_l), f_V=curves.force_velocity(norm_v),
-        f_PE=curves.passive_force_length(norm_l, arrays.passive_strain),
+        f_PE=curves.passive_force_length(norm_l, arrays.passive_strain, arrays.passive_zero_length),
     )
 
 
 def rigid_tendon_force(a, state: RigidTendonState, arrays: MuscleArrays) -> RigidTendonForce:
     """Tendon force at activation ``a`` (per muscle), with its active-per-activation and passive parts.
 
-    F_M = F_max (a f_L f_V + f_PE) (Hill-type; De Groote et al. 2016), F_T = F_M cos α, so
-    F_T = a · [F_max f_L f_V cos α] + [F_max f_PE cos α].
+    F_M = F_max (a f_L f_V + f_PE + β ṽ_M) (Hill-type; De Groote et al. 2016, fiber damping β as OpenSim's
+    Millard2012EquilibriumMuscle), F_T = F_M cos α, so
+    F_T = a · [F_max f_L f_V cos α] + [F_max (f_PE + β ṽ_M) cos α].
     """
     active = arrays.F_max * state.f_L * state.f_V * state.cos_pennation
-    passive = arrays.F_max * state.f_PE * state.cos_pennation
+    passive = arrays.F_max * (state.f_PE + arrays.fiber_damping * state.norm_fiber_velocity) * state.cos_pennation
     return RigidTendonForce(tendon_force=_arg(a) * active + passive, active_per_activation=active, passive=passive)
 
 
@@ -153,7 +159,7 @@ def elastic_tendon_equilibrium(a, l_mt, arrays: MuscleArrays, max_norm_tendon_fo
         _, l_m, cos_a = geometry(ft)
         norm_l = l_m / arrays.l_opt
         fiber = a * curves.active_force_length(norm_l) * fv0 + curves.passive_force_length(
-            norm_l, arrays.passive_strain)
+            norm_l, arrays.passive_strain, arrays.passive_zero_length)
         return ft - fiber * cos_a
 
     lo = np.zeros_like(l_mt)

@@ -135,29 +135,47 @@ def active_force_length_derivative(norm_fiber_length, width_scale=1.0):
 # --------------------------------------------------------------------------------------------------------------
 
 
-def _passive_constants(strain_at_one):
+def _passive_constants(strain_at_one, zero_length=MIN_NORM_FIBER_LENGTH):
     e0 = _positive(strain_at_one, "passive_fiber_strain_at_one_norm_force")
-    # OpenSim calcPassiveForceMultiplier: offset = exp(kPE (l̃_min - 1)/e0), denom = exp(kPE) - offset.
-    offset = np.exp(KPE * (MIN_NORM_FIBER_LENGTH - 1.0) / e0)
-    return e0, offset, np.exp(KPE) - offset
+    l0 = np.asarray(zero_length, dtype=float)
+    if not np.all(np.isfinite(l0)) or np.any(l0 < MIN_NORM_FIBER_LENGTH) or np.any(l0 >= 1.0 + e0):
+        raise InputError(f"passive_fiber_zero_length must be in [{MIN_NORM_FIBER_LENGTH}, 1 + strain at one), "
+                         f"got {zero_length!r}")
+    # OpenSim calcPassiveForceMultiplier: offset = exp(kPE (l̃_min - 1)/e0), denom = exp(kPE) - offset
+    # (l̃_min = zero_length, 0.2 there).
+    offset = np.exp(KPE * (l0 - 1.0) / e0)
+    return e0, offset, np.exp(KPE) - offset, l0 if l0.ndim else float(l0)
 
 
-def passive_force_length(norm_fiber_length, strain_at_one=DEFAULT_PASSIVE_STRAIN):
-    """Passive force-length multiplier f_PE(l̃_M): 0 at l̃_M = 0.2, 1 at l̃_M = 1 + strain_at_one.
+def _slack_below(value, norm_fiber_length, zero_length):
+    """0 where l̃_M < zero_length > 0.2 (a fiber slack below its zero-force length); ``value`` elsewhere. With the
+    default zero_length = 0.2 nothing changes (the formula is kept below 0.2, as OpenSim does)."""
+    if np.all(np.asarray(zero_length) <= MIN_NORM_FIBER_LENGTH):
+        return value
+    slack = (_arg(norm_fiber_length) < zero_length) & (np.asarray(zero_length) > MIN_NORM_FIBER_LENGTH)
+    return np.where(slack, 0.0 * value + 0.0, value)  # 0 · value: an AutoDiffXd zero where value is one
 
-    Negative below 0.2 (OpenSim keeps the formula there too); f_PE(1) = 0.0182 for the default strain.
+
+def passive_force_length(norm_fiber_length, strain_at_one=DEFAULT_PASSIVE_STRAIN,
+                         zero_length=MIN_NORM_FIBER_LENGTH):
+    """Passive force-length multiplier f_PE(l̃_M): 0 at l̃_M = zero_length, 1 at l̃_M = 1 + strain_at_one.
+
+    zero_length = 0.2 (default, OpenSim DeGrooteFregly2016Muscle): negative below 0.2 (OpenSim keeps the formula
+    there too); f_PE(1) = 0.0182 for the default strain. zero_length = 1 is Thelen (2003) eq. 3's curve, 0 below
+    l̃_M = 1 like Millard (2013)'s default passive curve (strain at zero force 0); zero_length in [0.2, 1 + ε0).
     """
-    e0, offset, denom = _passive_constants(strain_at_one)
-    # f_PE = (exp(kPE (l̃_M - 1)/e0) - offset) / (exp(kPE) - offset)   (OpenSim; De Groote 2016 suppl. with
-    # offset = 1 would pass through (1, 0) instead).
-    return (_exp(KPE * (_arg(norm_fiber_length) - 1.0) / e0) - offset) / denom
+    e0, offset, denom, l0 = _passive_constants(strain_at_one, zero_length)
+    # f_PE = (exp(kPE (l̃_M - 1)/e0) - offset) / (exp(kPE) - offset)   (OpenSim; offset = 1 for zero_length = 1,
+    # Thelen 2003 eq. 3 and De Groote 2016 suppl.), and 0 below zero_length > 0.2.
+    return _slack_below((_exp(KPE * (_arg(norm_fiber_length) - 1.0) / e0) - offset) / denom, norm_fiber_length, l0)
 
 
-def passive_force_length_derivative(norm_fiber_length, strain_at_one=DEFAULT_PASSIVE_STRAIN):
+def passive_force_length_derivative(norm_fiber_length, strain_at_one=DEFAULT_PASSIVE_STRAIN,
+                                    zero_length=MIN_NORM_FIBER_LENGTH):
     """d f_PE / d l̃_M."""
-    e0, _, denom = _passive_constants(strain_at_one)
-    # d f_PE/d l̃_M = kPE exp(kPE (l̃_M - 1)/e0) / (e0 (exp(kPE) - offset))   (OpenSim).
-    return KPE * _exp(KPE * (_arg(norm_fiber_length) - 1.0) / e0) / (e0 * denom)
+    e0, _, denom, l0 = _passive_constants(strain_at_one, zero_length)
+    # d f_PE/d l̃_M = kPE exp(kPE (l̃_M - 1)/e0) / (e0 (exp(kPE) - offset))   (OpenSim); 0 where slack.
+    return _slack_below(KPE * _exp(KPE * (_arg(norm_fiber_length) - 1.0) / e0) / (e0 * denom), norm_fiber_length, l0)
 
 
 # --------------------------------------------------------------------------------------------------------------
@@ -242,11 +260,10 @@ class FusedCurves:
     precomputed (passive and tendon strains). Used by the implicit elastic-tendon step, where the generic
     scalar-generic functions' per-call overhead would dominate."""
 
-    def __init__(self, passive_strain, tendon_strain):
+    def __init__(self, passive_strain, tendon_strain, passive_zero_length=MIN_NORM_FIBER_LENGTH):
         e0 = np.asarray(passive_strain, dtype=float)
         self._pe_k = KPE / e0
-        self._pe_offset = np.exp(KPE * (MIN_NORM_FIBER_LENGTH - 1.0) / e0)
-        self._pe_denom = np.exp(KPE) - self._pe_offset
+        _, self._pe_offset, self._pe_denom, self._pe_zero = _passive_constants(e0, passive_zero_length)
         self._kt = np.log((1.0 + C3) / C1) / (1.0 + np.asarray(tendon_strain, dtype=float) - C2)
 
     def __call__(self, nl, nv, nt):
@@ -260,6 +277,7 @@ class FusedCurves:
             dfl += g * (b2 - nl) * (b3 + b2 * b4) / (d * d * d)
         e = np.exp(self._pe_k * (nl - 1.0))
         fpe, dfpe = (e - self._pe_offset) / self._pe_denom, self._pe_k * e / self._pe_denom
+        fpe, dfpe = _slack_below(fpe, nl, self._pe_zero), _slack_below(dfpe, nl, self._pe_zero)
         t = D2 * nv + D3
         root = np.sqrt(t * t + 1.0)
         fv, dfv = D1 * np.log(t + root) + D4, D1 * D2 / root

@@ -4,9 +4,10 @@ AutoDiffXd object arrays with implicit-function-theorem derivatives of the solut
 Unknown: the fiber length along the tendon x = l_M cos α (constant width w: l_M = sqrt(x² + w²), cos α = x/l_M),
 so the tendon length is l_T = l_MT − x. With the fiber velocity taken as the backward difference of the fiber
 length over the step, v_M = (l_M − l_M,prev)/Δt, ṽ_M = v_M/(v_max l_opt), the fiber–tendon force balance
-(De Groote et al. 2016; OpenSim DeGrooteFregly2016Muscle, no fiber damping)
+(De Groote et al. 2016; OpenSim DeGrooteFregly2016Muscle; the fiber damping β of Millard2012EquilibriumMuscle,
+default 0)
 
-    g(x) = F_max f_T(l_T/l_TS) − F_max (a f_L(l̃_M) f_V(ṽ_M) + f_PE(l̃_M)) cos α = 0
+    g(x) = F_max f_T(l_T/l_TS) − F_max (a f_L(l̃_M) f_V(ṽ_M) + f_PE(l̃_M) + β ṽ_M) cos α = 0
 
 is solved by safeguarded Newton iterations (bracketed bisection fallback). g decreases with x (tendon force falls,
 fiber force rises), so the root is unique in the bracket. The implicit step is what makes the stiff
@@ -58,7 +59,7 @@ def elastic_tendon_step(a, l_mt, l_m_prev, dt: float, arrays: MuscleArrays, iter
     avoid rebuilding them every step). ``l_mt_speed`` [m/s]: musculotendon lengthening speed; when given, Newton
     starts from the fiber taking all of it over the step (a stiff tendon's first guess).
     """
-    fused = fused or curves.FusedCurves(arrays.passive_strain, arrays.tendon_strain)
+    fused = fused or curves.FusedCurves(arrays.passive_strain, arrays.tendon_strain, arrays.passive_zero_length)
     if _is_object(l_mt) or _is_object(a) or _is_object(l_m_prev) or _is_object(l_mt_speed):
         return _autodiff_step(a, l_mt, l_m_prev, dt, arrays, iterations, tolerance, fused, l_mt_speed)
     F, l_opt, l_ts, w = arrays.F_max, arrays.l_opt, arrays.l_ts, arrays.width
@@ -98,9 +99,10 @@ def _balance(x, a, l_mt, l_m_prev, scale_v, w2, arrays: MuscleArrays, fused: cur
     # clamped at 0 here (stated departure), which lets a slack fiber shorten instead of pushing.
     dft = np.where(ft > 0, dft, 0.0)
     ft = np.maximum(ft, 0.0)
-    fiber = a * fl * fv + fpe
+    beta = arrays.fiber_damping
+    fiber = a * fl * fv + fpe + beta * nv  # + β ṽ_M: fiber damping (Millard2012EquilibriumMuscle)
     g = F * (ft - fiber * cos_a)
-    dfiber_dlm = (a * dfl * fv + dfpe) / l_opt + a * fl * dfv * scale_v
+    dfiber_dlm = (a * dfl * fv + dfpe) / l_opt + (a * fl * dfv + beta) * scale_v
     # dl_M/dx = cos α, dcos α/dx = w²/l_M³
     g_x = F * (-dft / l_ts - dfiber_dlm * cos_a * cos_a - fiber * w2 / l_m ** 3)
     return g, g_x, (l_m, cos_a, nl, nv, nt, ft, fl, fv, dft)

@@ -71,7 +71,8 @@ def MuscleSystem_(T):
             if self._elastic:
                 if initial_fiber_length is None:
                     raise InputError("an elastic tendon needs initial fiber lengths", "muscles.tendon")
-                self._fused = FusedCurves(self._arrays.passive_strain, self._arrays.tendon_strain)
+                self._fused = FusedCurves(self._arrays.passive_strain, self._arrays.tendon_strain,
+                                          self._arrays.passive_zero_length)
                 self._lm_index = self.DeclareDiscreteState(np.asarray(initial_fiber_length, dtype=float))
             self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update_activation)
             deps = {self.input_port_ticket(self._state_port.get_index()), self.xd_ticket()}

@@ -128,7 +128,7 @@ class KnotDynamics:
         arrays: the muscles' ``MuscleArrays``.
         grf_body: body the measured ground force acts on (or None).
         contacts: ``PlantContacts`` whose forces act on the plant (or None).
-        fiber_damping: (n,) DeGrooteFregly2016 fiber damping β (or None: 0).
+        fiber_damping: (n,) fiber damping β overriding the muscles' own (None: ``Muscle.fiber_damping``).
         tendon: "rigid" (muscle variable a) or "elastic" (muscle variable F̃ᵀ, plus ``fiber_equilibrium``).
     """
 

@@ -8,9 +8,10 @@ assembled without AutoDiff through the (float-only) muscle paths.
   pennation (``drake_limb.muscles.contraction``):
       l_M = sqrt((l_MT − l_TS)² + w²),  cos α = (l_MT − l_TS)/l_M,  ṽ_M = v_MT cos α/(v_max l_opt),
       F_T = F_max (a f_L(l̃_M) f_V(ṽ_M) + f_PE(l̃_M) + β ṽ_M) cos α,
-  with  ∂l_M/∂l_MT = cos α,  ∂cos α/∂l_MT = w²/l_M³.  β is the fiber damping of OpenSim's DeGrooteFregly2016Muscle
-  (``fiber_damping``; normalized damping force β ṽ_M added to the fiber force; 0 by default, as
-  ``drake_limb.muscles``, which has none).
+  with  ∂l_M/∂l_MT = cos α,  ∂cos α/∂l_MT = w²/l_M³.  β is the fiber damping (normalized damping force β ṽ_M added
+  to the fiber force; the muscles' own ``Muscle.fiber_damping``, 0 by default, unless a caller passes
+  ``fiber_damping``, e.g. an OpenSim DeGrooteFregly2016Muscle's); f_PE with the muscles' passive zero-force length
+  (``Muscle.passive_fiber_zero_length``), the curves the simulation uses.
 - ``activation_dynamics_partials``: ȧ = f(u, a) of De Groote et al. 2016 (``activation_derivative_smooth``):
       F = ½ tanh(b (u − a)), z = ½ + 1.5 a, g = (F + ½)/(τ_act z) + (½ − F) z/τ_deact, f = g (u − a).
 - ``elastic_tendon_partials``: the implicit fiber–tendon equilibrium of De Groote et al. 2016 (their
@@ -49,7 +50,7 @@ class MuscleForcePartials(NamedTuple):
 
 def rigid_tendon_force_partials(l_mt, v_mt, a, arrays: MuscleArrays, fiber_damping=None) -> MuscleForcePartials:
     l_mt, v_mt, a = (np.asarray(x, dtype=float) for x in (l_mt, v_mt, a))
-    beta = 0.0 if fiber_damping is None else np.asarray(fiber_damping, dtype=float)
+    beta = np.asarray(arrays.fiber_damping if fiber_damping is None else fiber_damping, dtype=float)
     w2 = np.maximum(arrays.width**2, (_WIDTH_FLOOR * arrays.l_opt) ** 2)
     along = l_mt - arrays.l_ts
     l_m = np.sqrt(along * along + w2)
@@ -60,8 +61,7 @@ def rigid_tendon_force_partials(l_mt, v_mt, a, arrays: MuscleArrays, fiber_dampi
     vscale = arrays.v_max * arrays.l_opt
     nv = v_mt * cos_a / vscale
     fl, dfl = curves.active_force_length(nl), curves.active_force_length_derivative(nl)
-    fpe = curves.passive_force_length(nl, arrays.passive_strain)
-    dfpe = curves.passive_force_length_derivative(nl, arrays.passive_strain)
+    fpe, dfpe = _passive(nl, arrays)
     fv, dfv = curves.force_velocity(nv), curves.force_velocity_derivative(nv)
     Fm = arrays.F_max * (a * fl * fv + fpe + beta * nv)  # fiber force
     force = Fm * cos_a
@@ -87,12 +87,8 @@ class ElasticTendonPartials(NamedTuple):
 
 
 def _passive(nl, arrays: MuscleArrays):
-    """(f_PE, f_PE') with the muscles' passive zero-force length where ``MuscleArrays`` carries one (the curve the
-    simulation uses), else the DeGrooteFregly2016 curve (zero at 0.2)."""
-    zero = getattr(arrays, "passive_zero_length", None)
-    if zero is None:
-        return (curves.passive_force_length(nl, arrays.passive_strain),
-                curves.passive_force_length_derivative(nl, arrays.passive_strain))
+    """(f_PE, f_PE') with the muscles' passive zero-force length (the curve the simulation uses)."""
+    zero = arrays.passive_zero_length
     return (curves.passive_force_length(nl, arrays.passive_strain, zero),
             curves.passive_force_length_derivative(nl, arrays.passive_strain, zero))
 
@@ -109,11 +105,11 @@ def elastic_tendon_partials(l_mt, v_mt, a, ft, dft, arrays: MuscleArrays, fiber_
                             ) -> ElasticTendonPartials:
     """Residual R of the implicit fiber equilibrium and its partials (module docstring), element-wise over
     muscles: musculotendon length/speed [m, m/s], activation a, normalized tendon force F̃ᵀ and its rate [1/s].
-    ``fiber_damping`` β: None takes the muscles' own (``MuscleArrays.fiber_damping`` where present, as the
-    simulation's elastic step does), else 0."""
+    ``fiber_damping`` β: None takes the muscles' own (``MuscleArrays.fiber_damping``, as the simulation's elastic
+    step does)."""
     l_mt, v_mt, a, ft, dft = (np.asarray(x, dtype=float) for x in (l_mt, v_mt, a, ft, dft))
     if fiber_damping is None:
-        fiber_damping = getattr(arrays, "fiber_damping", 0.0)
+        fiber_damping = arrays.fiber_damping
     beta = np.asarray(fiber_damping, dtype=float)
     kt = curves.tendon_stiffness_parameter(arrays.tendon_strain)
     nt = curves.tendon_force_length_inverse(ft, arrays.tendon_strain)            # l̃_T

@@ -311,7 +311,8 @@ class TrapezoidalTracking:
             prog.AddBoundingBoxConstraint(-rb, rb, self.R[i])
         if q_bounds is not None:
             qlo, qhi = (np.asarray(b, dtype=float) for b in q_bounds)
-            check_reference_in_range(dynamics.tracked, self.times, self.q_reference, qlo, qhi)
+            if weights.tracking > 0:  # a reference that is tracked (ignored at weight 0, e.g. a predictive guess)
+                check_reference_in_range(dynamics.tracked, self.times, self.q_reference, qlo, qhi)
             for i in range(N):
                 prog.AddBoundingBoxConstraint(qlo, qhi, self.Q[i])
         for where, row in (("initial", 0), ("final", N - 1)):

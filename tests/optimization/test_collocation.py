@@ -145,8 +145,10 @@ def test_muscle_and_activation_partials_match_finite_differences():
 
     m2 = Muscle(name="pennate", max_isometric_force=1000.0, optimal_fiber_length=0.1, tendon_slack_length=0.2,
                 pennation_angle_at_optimal=0.3, path=MUSCLE.path)
-    arrays = MuscleArrays.from_muscles([MUSCLE, m2])
-    l, v, a = np.array([0.36, 0.31]), np.array([0.2, -0.3]), np.array([0.3, 0.7])
+    m3 = Muscle(name="millard_like", max_isometric_force=800.0, optimal_fiber_length=0.1, tendon_slack_length=0.2,
+                pennation_angle_at_optimal=0.2, path=MUSCLE.path, passive_fiber_zero_length=1.0, fiber_damping=0.1)
+    arrays = MuscleArrays.from_muscles([MUSCLE, m2, m3])  # m3: the simulation's passive zero length and damping
+    l, v, a = np.array([0.36, 0.31, 0.33]), np.array([0.2, -0.3, 0.25]), np.array([0.3, 0.7, 0.4])
     p = rigid_tendon_force_partials(l, v, a, arrays)
     F = lambda l_, v_, a_: rigid_tendon_force(a_, rigid_tendon_state(l_, v_, arrays), arrays).tendon_force  # noqa
     np.testing.assert_allclose(p.force, F(l, v, a), rtol=1e-12)
