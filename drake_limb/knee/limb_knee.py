@@ -1,4 +1,5 @@
-"""The DM total-knee implant knee (contact + ligaments, 12 DOF) put INTO a Rajagopal-type lower limb (GC5, patient PS).
+"""A 12-DOF contact knee set (DM's implant or Lenhart's native knee) put INTO a limb: Rajagopal-type GC5 (patient PS,
+left, with its own coupled patella) or gait2392 (OpenSim subject01, right, without a patella).
 
 ``contact_knee_description(limb_description, knee_model, side="left", registration=Registration())`` replaces the
 limb's walker knee and coupler-driven patellofemoral joint by DM.osim's two 6-DOF joints (``knee_l``: tibia in femur,
@@ -44,6 +45,18 @@ then zero at fixed patellofemoral coordinates: the controller uses the chain's e
 with a mass-scaled patella (``patella_body``; README there, "Gait").
 
 Bodies, masses, inertias of all segments are the limb's. Ligaments reaching the pelvis in DM (ITB_r) are left out.
+
+A limb like gait2392 (``models/gait2392_subject01_contact*/README.md``) differs in four stated ways, each a choice of
+the same code path: (a) the right leg is the knee sets' own side: M = I (no mirror); (b) its + knee angle is
+extension (``flexion_sign = −1``): the new flexion axis is reversed so ``knee_angle_r`` keeps gait2392's sign;
+(c) its knee_r parent frame is the hip centre (the tibia reaches the knee by translation splines), so K_limb's
+origin is the knee joint's child frame at 0° (``registration.knee_centre: child_frame``); (d) it has no patella:
+the knee set's patella body is added (frame = the knee set's patella frame placed by A_f, i.e. A_p = I; its COM,
+``patella_inertia`` mass scaling), the ``registration.quadriceps_muscles`` lose their tibial points and insert on
+the patella at the knee set's own insertion of each (``knee_set_insertions``; or all at its quadriceps point)
+(``_insert_on_patella``, l_TS shortened by the removed length at the registration pose), and the controller's
+patella track is the knee set's own quasi-static sweep
+(``registration.patella_track``, ``limb_knee_gait.cached_patella_sweep``) instead of the limb's coupled patella.
 """
 
 from __future__ import annotations
@@ -60,7 +73,7 @@ from drake_limb.errors import InputError
 from drake_limb.knee.model import PATELLOFEMORAL, TIBIOFEMORAL, ContactGeometry, KneeModel
 from drake_limb.knee.plant import implant_pose, register_contact
 from drake_limb.ligaments.description import Ligament
-from drake_limb.model.description import (Coordinate, Joint, LimbDescription,
+from drake_limb.model.description import (Coordinate, Joint, LimbDescription, PathPoint,
                                           TransformAxis)
 from drake_limb.plant.limb_plant import _axes_transform, _offset
 
@@ -82,15 +95,30 @@ class Registration:
     pf_r coordinates of the registration pose: "seated" (``SEATED_POSE_DM``, default), "dm_default" (DM.osim's
     defaults), "zero" (knee_r all 0, pf_r defaults) or a dict {DM coordinate: value} (missing: DM.osim's default);
     ``patella_knee_angle_deg`` [deg]; ``quadriceps`` "via" | "patella"; ``mesh_dir``: where the mirrored meshes are
-    (written when missing or stale)."""
+    (written when missing or stale); ``knee_centre``: origin of K_limb, "parent_frame" (the limb knee joint's parent
+    offset frame, GC5's walker knee) or "child_frame" (the limb knee joint's child frame at 0°: gait2392, whose
+    knee_r parent frame is the hip centre and whose tibia reaches the knee by a translation spline);
+    ``quadriceps_muscles``: for a limb WITHOUT a patella, the muscles re-routed to insert on the added patella: a
+    list (all at the knee set's ``quadriceps_point``) or a mapping limb muscle → the knee set's .osim muscle whose
+    last patella point is its insertion (``knee_set_insertions``);
+    ``patella_track``: None (the limb's own coupled patella) or the CSV of the knee set's quasi-static patella
+    sweep (``limb_knee_gait.cached_patella_sweep``; computed when missing) — required for a limb without a
+    patella."""
 
     sagittal: str = "femur"
     dm_pose: object = "seated"
     patella_knee_angle_deg: float = 0.0
     quadriceps: str = "via"
     mesh_dir: Path = CONTACT_DIR / "meshes"
+    knee_centre: str = "parent_frame"
+    quadriceps_muscles: tuple = ()
+    patella_track: object = None
 
     def __post_init__(self):
+        if not isinstance(self.quadriceps_muscles, dict):
+            object.__setattr__(self, "quadriceps_muscles", tuple(self.quadriceps_muscles))
+        if self.knee_centre not in ("parent_frame", "child_frame"):
+            raise InputError(f"registration.knee_centre must be parent_frame or child_frame, got {self.knee_centre!r}")
         if not isinstance(self.dm_pose, dict) and self.dm_pose not in ("seated", "dm_default", "zero"):
             raise InputError(f"registration.dm_pose must be seated, dm_default, zero or a mapping, got "
                              f"{self.dm_pose!r}")
@@ -150,9 +178,9 @@ def contact_knee_before_finalize(knee: ContactKnee, ids: dict):
 # transforms
 # ---------------------------------------------------------------------------------------------------------------
 
-def mirror_transform(X: RigidTransform) -> RigidTransform:
-    """(R, t) → (M R M, M t): the same frame seen in the mirrored (left) body."""
-    return RigidTransform(RotationMatrix(MIRROR @ X.rotation().matrix() @ MIRROR), MIRROR @ X.translation())
+def mirror_transform(X: RigidTransform, M: np.ndarray = MIRROR) -> RigidTransform:
+    """(R, t) → (M R M, M t): the same frame seen in the mirrored (left) body (M = I: X unchanged)."""
+    return RigidTransform(RotationMatrix(M @ X.rotation().matrix() @ M), M @ X.translation())
 
 
 def offset_of(X: RigidTransform) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
@@ -188,17 +216,21 @@ def joint_pose(joint: Joint, values: dict, couplers=()) -> RigidTransform:
 
 
 def _mirror_joint(joint: Joint, name: str, parent: str, child: str, rename: dict, X_parent: RigidTransform,
-                  X_child: RigidTransform) -> Joint:
-    """DM joint → limb joint: mirrored axes, renamed coordinates, offsets A · mirror(X_DM) of both bodies."""
+                  X_child: RigidTransform, M: np.ndarray = MIRROR, negate: frozenset = frozenset()) -> Joint:
+    """DM joint → limb joint: axes mapped by M (a rotation axis is a pseudo-vector: det(M) · M a; a translation
+    axis M a; M = MIRROR for the left leg, I for the right), renamed coordinates, offsets A · mirror(X_DM) of both
+    bodies. Rotation axes of the (DM) coordinates in ``negate`` are reversed: the limb coordinate is −DM's (a limb
+    whose + knee angle is extension, gait2392)."""
     axes = []
     for ax in joint.axes:
-        a = MIRROR @ np.asarray(ax.axis, dtype=float)
-        a = -a if ax.kind == "rotation" else a
+        a = M @ np.asarray(ax.axis, dtype=float)
+        a = np.linalg.det(M) * a if ax.kind == "rotation" else a
+        a = -a if ax.coordinate in negate else a
         axes.append(TransformAxis(ax.kind, tuple(float(x) + 0.0 for x in a), rename.get(ax.coordinate),
                                   ax.function))
     return Joint(name, parent, child,
-                 offset_of(X_parent.multiply(mirror_transform(_offset(joint.parent_offset)))),
-                 offset_of(X_child.multiply(mirror_transform(_offset(joint.child_offset)))), tuple(axes))
+                 offset_of(X_parent.multiply(mirror_transform(_offset(joint.parent_offset), M))),
+                 offset_of(X_child.multiply(mirror_transform(_offset(joint.child_offset), M))), tuple(axes))
 
 
 # ---------------------------------------------------------------------------------------------------------------
@@ -241,47 +273,66 @@ def write_mirrored_meshes(geometries, mesh_dir: Path = CONTACT_DIR / "meshes", *
 
 def _names(side: str) -> dict:
     s = {"left": "l", "right": "r"}[side]
-    return {"femur": "femur", "tibia": "tibia", "patella": "patella", "walker": f"walker_knee_{s}",
-            "pf": f"patellofemoral_{s}", "flex": f"knee_angle_{s}", "beta": f"knee_angle_{s}_beta",
-            "knee_joint": f"knee_{s}", "pf_joint": f"pf_{s}", "s": s}
+    return {"femur": "femur", "tibia": "tibia", "patella": "patella", "flex": f"knee_angle_{s}",
+            "beta": f"knee_angle_{s}_beta", "knee_joint": f"knee_{s}", "pf_joint": f"pf_{s}", "s": s}
+
+
+def _child_joint(d: LimbDescription, body: str):
+    """The limb joint whose child is ``body`` (None if no such joint)."""
+    return next((j for j in d.joints if j.child == body), None)
 
 
 def contact_knee_description(limb_description: LimbDescription, knee_model: KneeModel, *, side: str = "left",
                              registration: Registration = Registration(),
-                             body_names: dict | None = None, patella_inertia: dict | None = None) -> ContactKnee:
-    """Put ``knee_model`` (DM's right knee) into ``limb_description`` (module docstring).
+                             body_names: dict | None = None, patella_inertia: dict | None = None,
+                             flexion_sign: int = 1) -> ContactKnee:
+    """Put ``knee_model`` (DM's or Lenhart's right knee) into ``limb_description`` (module docstring).
 
     Args:
-        limb_description: a Rajagopal-type limb with a walker knee ``walker_knee_{l,r}``, a coupler-driven
-            ``patellofemoral_{l,r}`` (``knee_angle_{l,r}_beta``) and bodies femur / tibia / patella.
-        knee_model: ``load_knee_model()`` (bodies femur_r, tibia_r, patella_r; joints knee_r, pf_r).
-        side: "left" (mirrored) or "right" (DM's own side).
+        limb_description: a limb whose knee joint (the joint whose child is the tibia: Rajagopal's walker knee,
+            gait2392's knee_r) has the flexion coordinate ``knee_angle_{l,r}``; with a patella body (Rajagopal: a
+            coupler-driven ``patellofemoral_{l,r}``, ``knee_angle_{l,r}_beta``) or without one (gait2392: the
+            knee set's patella is added, ``registration.patella_track`` and ``quadriceps_muscles`` then needed).
+        knee_model: ``load_knee_model()`` (bodies femur / tibia / patella; joints knee_r, pf_r).
+        side: "left" (mirrored) or "right" (the knee sets' own side: no mirror).
         registration: the registration choices (``Registration``).
         body_names: limb body names {"femur":…, "tibia":…, "patella":…} (default the same words).
-        patella_inertia: None (the limb's patella mass and inertia) or {"mass": kg, "radius_of_gyration": m}: the
-            patella's mass and a spherical inertia m·r_g² about its unchanged centre of mass (``patella_body``).
+        patella_inertia: None (the limb's patella mass and inertia; an added patella: the knee set's) or
+            {"mass": kg, "radius_of_gyration": m}: the patella's mass and a spherical inertia m·r_g² about its
+            unchanged centre of mass (``patella_body``).
+        flexion_sign: +1 if the limb's + knee angle is flexion (GC5), −1 if it is extension (gait2392): the new
+            flexion coordinate keeps the limb's sign (= flexion_sign · DM's knee_flex_r).
 
     Returns a ``ContactKnee`` (iterable as (description, ligaments, geometries)).
     """
     if side not in ("left", "right"):
         raise InputError(f"side must be 'left' or 'right', got {side!r}")
+    if flexion_sign not in (1, -1):
+        raise InputError(f"knee.flexion_sign must be 1 (+ = flexion) or -1 (+ = extension), got {flexion_sign!r}")
     n = _names(side)
     if body_names:
         n.update(body_names)
     d = limb_description
-    walker, pf = d.joint(n["walker"]), d.joint(n["pf"])
+    walker, pf = _child_joint(d, n["tibia"]), _child_joint(d, n["patella"])
+    if walker is None:
+        raise InputError(f"contact knee: no joint of {d.name!r} has the tibia body {n['tibia']!r} as its child")
     M_on = side == "left"
-    mir = mirror_transform if M_on else (lambda X: X)
     Mv = MIRROR if M_on else np.eye(3)
+
+    def mir(X):
+        return mirror_transform(X, Mv)
     km = knee_model.description
     dm_knee, dm_pf = km.joint("knee_r"), km.joint("pf_r")
     dm_femur, dm_tibia, dm_patella = dm_knee.parent, dm_knee.child, dm_pf.child
 
     # 2. femur: K frames (DM convention: origin joint centre, z flexion axis, +flexion = −rotation about z).
     X_F = _offset(walker.parent_offset)
-    flex_ax = next(ax for ax in walker.axes if ax.coordinate == n["flex"] and ax.function.kind == "linear")
-    # The limb's +flexion is +q·sign about axis_F; DM's is −q about z, i.e. z_K = −sign·axis (femur frame).
-    z_K = -flex_ax.function.y[0] * (X_F.rotation().matrix() @ np.asarray(flex_ax.axis, dtype=float))
+    flex_ax = next((ax for ax in walker.axes if ax.coordinate == n["flex"] and ax.kind == "rotation"
+                    and ax.function.kind == "linear"), None)
+    if flex_ax is None:
+        raise InputError(f"contact knee: joint {walker.name!r} has no linear rotation axis of {n['flex']!r}")
+    # The limb's +flexion is +flexion_sign·q·k about axis_F; DM's is −q about z: z_K = −flexion_sign·k·axis.
+    z_K = -flexion_sign * flex_ax.function.y[0] * (X_F.rotation().matrix() @ np.asarray(flex_ax.axis, dtype=float))
     if registration.sagittal == "femur":
         R_K = _min_rotation([0.0, 0.0, 1.0], z_K)
     else:
@@ -289,7 +340,10 @@ def contact_knee_description(limb_description: LimbDescription, knee_model: Knee
         y_K = y_F - (y_F @ z_K) * z_K
         y_K /= np.linalg.norm(y_K)
         R_K = np.column_stack([np.cross(y_K, z_K), y_K, z_K])
-    K_limb = RigidTransform(RotationMatrix(R_K), X_F.translation())
+    X_FT_limb = joint_pose(walker, {n["flex"]: 0.0}, d.couplers)
+    centre = X_F.translation() if registration.knee_centre == "parent_frame" else \
+        X_FT_limb.multiply(_offset(walker.child_offset)).translation()
+    K_limb = RigidTransform(RotationMatrix(R_K), centre)
     K_dm = mir(_offset(dm_knee.parent_offset))
     A_f = K_limb.multiply(K_dm.inverse())
 
@@ -305,29 +359,40 @@ def contact_knee_description(limb_description: LimbDescription, knee_model: Knee
         q_all.update({c: 0.0 for c in TIBIOFEMORAL})
     q_tf = {c: q_all[c] for c in TIBIOFEMORAL}
     q_pf = {c: q_all[c] for c in PATELLOFEMORAL}
-    X_FT_limb = joint_pose(walker, {n["flex"]: 0.0}, d.couplers)
     X_FT_dm = mir(joint_pose(dm_knee, q_tf))
     A_t = X_FT_limb.inverse().multiply(A_f).multiply(X_FT_dm)
     theta_p = np.deg2rad(registration.patella_knee_angle_deg)
-    X_FP_limb = joint_pose(pf, {n["flex"]: theta_p}, d.couplers)
     X_FP_dm = mir(joint_pose(dm_pf, q_pf))
-    A_p = X_FP_limb.inverse().multiply(A_f).multiply(X_FP_dm)
+    if pf is not None:  # the limb's patella at θ_p (coupler) = the knee set's at the registration pose
+        X_FP_limb = joint_pose(pf, {n["flex"]: theta_p}, d.couplers)
+        A_p = X_FP_limb.inverse().multiply(A_f).multiply(X_FP_dm)
+    else:  # no limb patella: the knee set's patella is added, its frame = the knee set's (mirrored) patella frame
+        A_p = RigidTransform()
+        X_FP_limb = A_f.multiply(X_FP_dm)
     A = {dm_femur: A_f, dm_tibia: A_t, dm_patella: A_p}
     body_map = {dm_femur: n["femur"], dm_tibia: n["tibia"], dm_patella: n["patella"]}
 
     def map_point(body, p):
         return tuple(float(x) for x in A[body].multiply(Mv @ np.asarray(p, dtype=float)))
 
-    # coordinates: DM's, renamed; flexion → knee_angle_{s}; ranges and defaults DM's (the registration pose).
+    # coordinates: DM's, renamed; flexion → knee_angle_{s} (sign: flexion_sign); ranges and defaults DM's (the
+    # registration pose).
     s = n["s"]
     rename = {TIBIOFEMORAL[0]: n["flex"]}
     rename.update({c: f"knee_{k}_{s}" for c, k in zip(TIBIOFEMORAL[1:], SECONDARY_TF)})
     rename.update({c: f"pf_{k}_{s}" for c, k in zip(PATELLOFEMORAL, PF)})
     pose = {**q_tf, **q_pf}
-    knee_joint = _mirror_joint(dm_knee, n["knee_joint"], n["femur"], n["tibia"], rename, A_f, A_t)
-    pf_joint = _mirror_joint(dm_pf, n["pf_joint"], n["femur"], n["patella"], rename, A_f, A_p)
-    new_coords = tuple(Coordinate(rename[c.name], n["knee_joint"] if c.joint == "knee_r" else n["pf_joint"],
-                                  c.range, float(pose[c.name]), c.is_rotation) for c in km.coordinates)
+    sign = {c: (flexion_sign if c == TIBIOFEMORAL[0] else 1) for c in pose}
+    negate = frozenset({TIBIOFEMORAL[0]}) if flexion_sign < 0 else frozenset()
+    knee_joint = _mirror_joint(dm_knee, n["knee_joint"], n["femur"], n["tibia"], rename, A_f, A_t, Mv, negate)
+    pf_joint = _mirror_joint(dm_pf, n["pf_joint"], n["femur"], n["patella"], rename, A_f, A_p, Mv)
+
+    def coordinate(c):
+        k = sign[c.name]
+        lo, hi = sorted((k * c.range[0], k * c.range[1]))
+        return Coordinate(rename[c.name], n["knee_joint"] if c.joint == "knee_r" else n["pf_joint"],
+                          (lo, hi), float(k * pose[c.name]), c.is_rotation)
+    new_coords = tuple(coordinate(c) for c in km.coordinates)
     drop = {n["flex"], n["beta"]}
     coords, inserted = [], False
     for c in d.coordinates:
@@ -337,20 +402,43 @@ def contact_knee_description(limb_description: LimbDescription, knee_model: Knee
                 inserted = True
             continue
         coords.append(c)
-    joints = tuple(knee_joint if j.name == n["walker"] else pf_joint if j.name == n["pf"] else j for j in d.joints)
+    if pf is not None:
+        joints = tuple(knee_joint if j is walker else pf_joint if j is pf else j for j in d.joints)
+    else:
+        joints = tuple(x for j in d.joints for x in ((knee_joint, pf_joint) if j is walker else (j,)))
     couplers = tuple(c for c in d.couplers if c.dependent not in drop and c.independent not in drop)
+    quadriceps_point = map_point(knee_model.quadriceps_body, knee_model.quadriceps_point)
 
     # muscles over the patella
     muscles = d.muscles
-    if registration.quadriceps == "patella":
+    if registration.quadriceps == "patella" and pf is not None:
         muscles = tuple(_end_at_patella(m, n, X_FT_limb, X_FP_limb) for m in d.muscles)
+    elif registration.quadriceps == "patella":
+        names = {m.name for m in d.muscles}
+        missing = [m for m in registration.quadriceps_muscles if m not in names]
+        if missing or not registration.quadriceps_muscles:
+            raise InputError(f"contact knee: the limb has no patella, so registration.quadriceps_muscles must name "
+                             f"the quadriceps to insert on the added patella (unknown: {missing})")
+        X_F_body = {n["femur"]: RigidTransform(), n["tibia"]: X_FT_limb, n["patella"]: X_FP_limb}
+        hip = _child_joint(d, n["femur"])
+        if hip is not None:  # the pelvis at the hip's zero pose (only a rectus femoris origin needs it)
+            X_F_body[hip.parent] = joint_pose(hip, {}).inverse()
+        reg_values = {n["flex"]: 0.0}
+        quads = registration.quadriceps_muscles
+        points = ({m: map_point(dm_patella, p) for m, p in knee_set_insertions(knee_model, quads).items()}
+                  if isinstance(quads, dict) else {m: quadriceps_point for m in quads})
+        muscles = tuple(_insert_on_patella(m, n, X_F_body, points[m.name], reg_values)
+                        if m.name in points else m for m in d.muscles)
+    elif pf is None:
+        raise InputError("contact knee: the limb has no patella; use registration.quadriceps: patella (its "
+                         "quadriceps re-routed onto the knee set's patella)")
 
     # ligaments
     ligaments = tuple(dataclasses.replace(lig, path=tuple(
         dataclasses.replace(p, body=body_map[p.body], location=map_point(p.body, p.location)) for p in lig.path))
         for lig in knee_model.ligaments)
 
-    # contact geometry: mirrored meshes, X_BG = A · mirror(X_BG,DM)
+    # contact geometry: mirrored meshes (left), X_BG = A · mirror(X_BG,DM)
     paths = write_mirrored_meshes(knee_model.geometries, registration.mesh_dir) if M_on else {}
     geometries = []
     for g in knee_model.geometries:
@@ -358,15 +446,30 @@ def contact_knee_description(limb_description: LimbDescription, knee_model: Knee
         t, o = offset_of(X)
         geometries.append(dataclasses.replace(g, body=body_map[g.body], translation=t, orientation=o,
                                               mesh=paths.get(str(g.mesh), g.mesh)))
-    # the limb's own patella kinematics φ(θ) in the pf_l coordinates (the controller's model, limb_knee_gait)
-    from drake_limb.knee.limb_knee_gait import PatellaTrack, patella_track
+    # the controller's patella track φ(θ) in the pf coordinates (limb_knee_gait): the limb's own coupled patella,
+    # or (a limb without one) the knee set's quasi-static sweep, θ = flexion_sign · knee_flex_r
+    from drake_limb.knee.limb_knee_gait import PatellaTrack, cached_patella_sweep, patella_track
     pf_names = [rename[c] for c in PATELLOFEMORAL]
-    thetas = np.deg2rad(np.arange(-5.0, 120.1, 5.0))
-    track_q = patella_track(pf_joint, pf_names, lambda th: joint_pose(pf, {n["flex"]: th}, d.couplers), thetas,
-                            [q_pf[c] for c in PATELLOFEMORAL])
+    if registration.patella_track is None:
+        if pf is None:
+            raise InputError("contact knee: the limb has no patella, so registration.patella_track must name the "
+                             "CSV of the knee set's patella sweep (computed when missing)")
+        thetas = np.deg2rad(np.arange(-5.0, 120.1, 5.0))
+        track_q = patella_track(pf_joint, pf_names, lambda th: joint_pose(pf, {n["flex"]: th}, d.couplers), thetas,
+                                [q_pf[c] for c in PATELLOFEMORAL])
+    else:
+        theta_dm, track_q = cached_patella_sweep(knee_model, registration.patella_track)
+        thetas = flexion_sign * theta_dm
+        order = np.argsort(thetas)
+        thetas, track_q = thetas[order], track_q[order]
     track = PatellaTrack(thetas, track_q, pf_names)
     damping = {rename[c]: v for c, v in knee_model.joint_damping.items()}
-    bodies = tuple(patella_body(b, patella_inertia) if b.name == n["patella"] else b for b in d.bodies)
+    bodies = d.bodies
+    if pf is None:  # the knee set's patella body (its centre of mass and inertia, mirrored), after the tibia
+        b = next(b for b in km.bodies if b.name == dm_patella)
+        added = dataclasses.replace(b, name=n["patella"], com=tuple(float(x) for x in Mv @ np.asarray(b.com)))
+        bodies = tuple(x for b in d.bodies for x in ((b, added) if b.name == n["tibia"] else (b,)))
+    bodies = tuple(patella_body(b, patella_inertia) if b.name == n["patella"] else b for b in bodies)
     description = dataclasses.replace(d, name=f"{d.name}_contact_knee", joints=joints, coordinates=tuple(coords),
                                       couplers=couplers, muscles=muscles, bodies=bodies,
                                       extra={**d.extra, "contact_knee": knee_model.name})
@@ -374,10 +477,11 @@ def contact_knee_description(limb_description: LimbDescription, knee_model: Knee
                        compartments=dict(knee_model.compartments), excluded_pairs=knee_model.excluded_pairs,
                        joint_damping=damping, transforms={body_map[b]: X for b, X in A.items()},
                        registration=registration,
-                       registration_pose={rename[c]: float(v) for c, v in pose.items()},
-                       quadriceps_point=map_point(knee_model.quadriceps_body, knee_model.quadriceps_point),
+                       registration_pose={rename[c]: float(sign[c] * v) for c, v in pose.items()},
+                       quadriceps_point=quadriceps_point,
                        flexion_coordinate=n["flex"], body_map=body_map,
-                       extra={"side": side, "patella_knee_angle": theta_p,
+                       extra={"side": side, "patella_knee_angle": theta_p, "flexion_sign": flexion_sign,
+                              "limb_patella": pf is not None,
                               "X_femur_tibia_limb0": X_FT_limb, "X_femur_patella_limb": X_FP_limb},
                        patella_track=track)
 
@@ -426,12 +530,70 @@ def _end_at_patella(m, n, X_FT, X_FP):
                                wraps=wraps)
 
 
+def knee_set_insertions(knee_model: KneeModel, names: dict) -> dict:
+    """limb muscle → its insertion on the knee set's patella (patella frame of the knee set, unmirrored): the last
+    patella path point of the knee set's own .osim muscle ``names[limb muscle]`` (DM.osim / lenhart2015.osim:
+    recfem_r, vasmed_r, vasint_r, vaslat_r)."""
+    from drake_limb.io.osim import read_osim
+
+    osim = knee_model.extra.get("osim")
+    patella = knee_model.description.joint("pf_r").child
+    own = {m.name: m for m in read_osim(osim, muscles=sorted(set(names.values()))).muscles}
+    out = {}
+    for limb_name, own_name in names.items():
+        pts = [p for p in own[own_name].path if p.body == patella] if own_name in own else []
+        if not pts:
+            raise InputError(f"registration.quadriceps_muscles: {own_name!r} has no path point on {patella!r} in "
+                             f"{osim}", str(osim))
+        out[limb_name] = pts[-1].location
+    return out
+
+
+def _point_in_femur(p, X_F_body: dict, values: dict):
+    """A path point in the femur frame at coordinate ``values`` (None if a conditional point is inactive)."""
+    if p.active_range is not None and not (p.active_range[0] <= values.get(p.coordinate, 0.0) <= p.active_range[1]):
+        return None
+    loc = p.location if p.moving is None else tuple(float(f(values.get(p.coordinate, 0.0))) for f in p.moving)
+    if p.body not in X_F_body:
+        raise InputError(f"path point on {p.body!r}: no pose relative to the femur at the registration pose")
+    return X_F_body[p.body].multiply(np.asarray(loc, dtype=float))
+
+
+def _insert_on_patella(m, n, X_F_body: dict, point, values: dict):
+    """A quadriceps path of a limb without a patella (gait2392: femur points, then a moving point on the tibia)
+    re-routed onto the added patella: its tibial points (those distal to the patella) replaced by one insertion at
+    ``point`` (patella frame), l_TS shortened by the length the change removes at the registration pose
+    (``X_F_body``: body → pose in the femur frame; ``values``: coordinates), so the fibre length there is
+    unchanged."""
+    on_tibia = [p.body == n["tibia"] for p in m.path]
+    if not any(on_tibia):
+        raise InputError(f"muscle {m.name!r}: no path point on the tibia to move onto the patella")
+    first = on_tibia.index(True)
+    if not all(on_tibia[first:]) or first == 0:
+        raise InputError(f"muscle {m.name!r}: the tibial points must end the path (origin proximal to the knee)")
+    kept = m.path[:first]
+    new_path = kept + (PathPoint(n["patella"], tuple(float(x) for x in point)),)
+
+    def tail(path):  # length from the last active kept point on (the shared proximal part cancels)
+        pts = [_point_in_femur(p, X_F_body, values) for p in path]
+        start = max(k for k in range(first) if pts[k] is not None)
+        pts = [x for x in pts[start:] if x is not None]
+        return float(sum(np.linalg.norm(b - a) for a, b in zip(pts[:-1], pts[1:])))
+    removed = tail(m.path) - tail(new_path)
+    if removed >= m.tendon_slack_length:
+        raise InputError(f"muscle {m.name!r}: re-routing onto the patella removes {removed:.4f} m, not less than "
+                         f"its tendon slack length {m.tendon_slack_length:.4f} m")
+    wraps = tuple(w for w in m.wraps if w.body != n["tibia"])
+    return dataclasses.replace(m, path=new_path, tendon_slack_length=m.tendon_slack_length - removed, wraps=wraps)
+
+
 def load_contact_knee_limb(path=CONTACT_DIR / "limb.yaml", *, knee_model: KneeModel | None = None,
                            mass: float | None = None, height: float | None = None):
     """``models/gc5_ps_left_contact/limb.yaml`` → (LimbModel with the contact-knee description, ContactKnee).
 
     The YAML is a limb.yaml (read by ``load_limb_model``) plus ``knee: {kind: contact, implant: <knee.yaml>,
-    side, registration: {...}}``; the knee's secondary coordinates are neither tracked nor prescribed (free)."""
+    side, flexion_sign (default 1), patella_inertia, registration: {...}}`` (``registration.mesh_dir`` and
+    ``patella_track`` relative to the YAML); the knee's secondary coordinates are neither tracked nor prescribed."""
     from drake_limb.io.yaml_file import read_yaml_mapping
     from drake_limb.knee.model import load_knee_model
     from drake_limb.model.limb_model import load_limb_model
@@ -445,8 +607,14 @@ def load_contact_knee_limb(path=CONTACT_DIR / "limb.yaml", *, knee_model: KneeMo
     if knee_model is None:
         knee_model = load_knee_model(path.parent / str(knee.get("implant", "../knee_dm_implant/knee.yaml")))
     reg = dict(knee.get("registration") or {})
-    if "mesh_dir" in reg:
-        reg["mesh_dir"] = path.parent / reg["mesh_dir"]
+    for key in ("mesh_dir", "patella_track"):
+        if reg.get(key) is not None:
+            reg[key] = path.parent / reg[key]
+    try:
+        registration = Registration(**reg)
+    except TypeError as e:
+        raise InputError(f"knee.registration: {e}", str(path)) from e
     ck = contact_knee_description(model.description, knee_model, side=str(knee.get("side", "left")),
-                                  registration=Registration(**reg), patella_inertia=knee.get("patella_inertia"))
+                                  registration=registration, patella_inertia=knee.get("patella_inertia"),
+                                  flexion_sign=int(knee.get("flexion_sign", 1)))
     return dataclasses.replace(model, description=ck.description), ck

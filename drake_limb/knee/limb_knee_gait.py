@@ -141,6 +141,75 @@ def PatellaMomentArms_(T):
 PatellaMomentArms = PatellaMomentArms_[None]
 
 
+def knee_patella_sweep(knee_model, *, end_deg: float = 80.0, rate_deg_s: float = 20.0, step_deg: float = 5.0,
+                       quadriceps_load_N: float = 100.0, tibial_load_N: float = 300.0, settle_s: float = 0.3,
+                       time_step: float = 1e-3):
+    """The knee set's OWN patella track, for a limb without a patella of its own (gait2392): the knee-only rig
+    (``drake_limb.knee.rig.MakeKneeRig``: femur fixed, flexion prescribed, the other 11 DOFs free) settled at 0° for
+    ``settle_s`` under the loads of ``limb_knee.SEATED_POSE_DM`` (``quadriceps_load_N`` on the patella along the
+    femoral shaft, ``tibial_load_N`` compressive along the tibia), then flexed slowly (``rate_deg_s``) to
+    ``end_deg``: a quasi-static sweep. Returns (θ_DM [rad] every ``step_deg`` from 0 to ``end_deg``, q_pf
+    (len, 6) in the knee model's PATELLOFEMORAL order), the pf coordinates interpolated at the simulated flexion.
+    End 80° (gait reaches 70°): past ≈ 85° DM's patella leaves the groove in this rig (measured, drake 1.51: pf_tilt
+    0.47 → 0.73 rad and pf_ty −35 → +24 mm from 85° to 90°), so the table stops before; ``PatellaTrack`` holds the
+    slope beyond it."""
+    from drake_limb.knee.model import PATELLOFEMORAL
+    from drake_limb.knee.results import simulate_knee
+    from drake_limb.knee.rig import MakeKneeRig
+
+    rig = MakeKneeRig(model=knee_model, time_step=time_step, start_deg=0.0, end_deg=end_deg,
+                      flexion_rate_deg_s=rate_deg_s, settle_s=settle_s, hold_s=0.0,
+                      quadriceps_load_N=quadriceps_load_N, tibial_load_N=tibial_load_N)
+    res = simulate_knee(rig, sample_period=0.005)
+    keep = res.time >= settle_s - 1e-9
+    flex = res.flexion_deg[keep]
+    order = np.argsort(flex, kind="stable")
+    grid = np.arange(0.0, end_deg + 1e-9, step_deg)
+    cols = [res.coordinates.index(c) for c in PATELLOFEMORAL]
+    q = np.stack([np.interp(grid, flex[order], res.q[keep][order, k]) for k in cols], axis=1)
+    return np.radians(grid), q
+
+
+def cached_patella_sweep(knee_model, path, **sweep) -> tuple[np.ndarray, np.ndarray]:
+    """``knee_patella_sweep`` read from the CSV ``path`` (columns knee_flex_r, then the PATELLOFEMORAL
+    coordinates [rad, m]), or computed and written there when the file is missing or was made from another
+    version of the knee set's description (the SHA-1 of ``knee_model.source`` in its first line; file times are
+    not used: a checkout does not keep them)."""
+    import hashlib
+    import inspect
+    from pathlib import Path
+
+    from drake_limb.knee.model import PATELLOFEMORAL
+
+    path = Path(path)
+    source = Path(knee_model.source)
+    sha = hashlib.sha1(source.read_bytes()).hexdigest() if source.is_file() else "none"
+    if path.is_file():
+        lines = path.read_text().splitlines()
+        if lines and f"source_sha1={sha}" in lines[0]:
+            rows = [ln for ln in lines if ln and not ln.startswith("#")]
+            header = rows[0].split(",")
+            if header != ["knee_flex_r", *PATELLOFEMORAL]:
+                raise InputError(f"patella track file: columns {header}, expected knee_flex_r, "
+                                 f"{', '.join(PATELLOFEMORAL)}; delete it to recompute", str(path))
+            data = np.array([[float(x) for x in r.split(",")] for r in rows[1:]])
+            return data[:, 0], data[:, 1:]
+    theta, q = knee_patella_sweep(knee_model, **sweep)
+    params = {k: p.default for k, p in inspect.signature(knee_patella_sweep).parameters.items()
+              if p.default is not inspect.Parameter.empty}
+    params.update(sweep)
+    lines = [f"# patella track of {knee_model.name} ({source.name} source_sha1={sha}): drake_limb.knee."
+             f"limb_knee_gait.knee_patella_sweep({', '.join(f'{k}={v}' for k, v in params.items())}); "
+             "quasi-static knee-only rig; do not edit",
+             ",".join(["knee_flex_r", *PATELLOFEMORAL])]
+    lines += [",".join(f"{x:.9g}" for x in (t, *row)) for t, row in zip(theta, q)]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text("\n".join(lines) + "\n")
+    tmp.replace(path)
+    return theta, q
+
+
 # ---------------------------------------------------------------------------------------------------------------
 # the free coordinates' start
 # ---------------------------------------------------------------------------------------------------------------
