@@ -125,9 +125,12 @@ def load_model_and_trial(scenario: Scenario) -> tuple[LimbModel, Trial]:
     mass, height = scenario.number("subject.mass", allow_none=True), scenario.number("subject.height", allow_none=True)
     if (read_yaml_mapping(path, "model file").get("knee") or {}).get("kind") == "contact":
         from drake_limb.knee.limb_knee import load_contact_knee_limb
+        from drake_limb.knee.plant import with_contact_meshes
 
         model, knee = load_contact_knee_limb(path, mass=mass, height=height)
         knee = _change_prestrain(knee, scenario.get("knee.prestrain_change"), scenario.source)
+        if scenario.get("knee.contact_mesh_dir") is not None:  # the implant at another mesh resolution
+            knee = with_contact_meshes(knee, scenario.path("knee.contact_mesh_dir"))
         model = dataclasses.replace(model, contact_knee=knee)
         free = knee.secondary_coordinates
     else:

@@ -18,7 +18,8 @@ from drake_limb.io.yaml_file import read_yaml_mapping
 
 # Scenario fields that are file paths (relative to the scenario file).
 PATH_FIELDS = ("model", "trial.coordinates", "trial.grf", "validation.muscle_forces", "validation.emg",
-               "controller.predefined.file", "controller.emg.file", "validation.knee_forces", "ground.shoe")
+               "controller.predefined.file", "controller.emg.file", "validation.knee_forces", "ground.shoe",
+               "knee.contact_mesh_dir")
 
 DEFAULTS = {
     "name": "scenario",
@@ -46,7 +47,9 @@ DEFAULTS = {
     "output": {"plots": True, "sto": True, "csv": True},
     # contact knee only: ligament pre-strain changes by group (e.g. {MCL: 0.05} = +5 strain points at the reference
     # pose, applied as l0 / (1 + Δ))
-    "knee": {"prestrain_change": {}},
+    # contact_mesh_dir: a folder with the knee's contact meshes at another resolution (knee.yaml's file names;
+    # null: the shipped ones; drake_limb.knee.plant.with_contact_meshes, benchmarks/bench_knee_speed.py)
+    "knee": {"prestrain_change": {}, "contact_mesh_dir": None},
     # ground reaction: "applied" (the measured GRF on trial.grf_body, strategy A's default) or "contact" (predicted
     # by shoe-floor contact: drake_limb/contact/shoe.py; shoe file, force plates and floor)
     # contact mode only: prescribed_gains_scale {coordinate: factor} on the model's prescribed PD gains;
@@ -187,6 +190,8 @@ def scenario_from_dict(spec: dict, base: Path, source: str = "<scenario>") -> Sc
     if not isinstance(changes, dict) or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and v > -1
                                                 for v in changes.values()):
         raise InputError("knee.prestrain_change must map ligament groups to strain changes > -1", source)
+    if s.get("knee.contact_mesh_dir") is not None:
+        s.path("knee.contact_mesh_dir")
     if s.choice("ground.mode", ("applied", "contact")) == "contact":
         s.path("ground.shoe")  # the shoe file and the plates are checked where they are loaded (contact/shoe.py)
         s.choice("ground.prescribed_feedforward", ("none", "inverse_dynamics"))

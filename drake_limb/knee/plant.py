@@ -9,7 +9,10 @@ massless links between them, but the switch keeps it explicit).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
+from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 from pydrake.geometry import (AddCompliantHydroelasticProperties, AddContactMaterial,
@@ -18,6 +21,7 @@ from pydrake.geometry import (AddCompliantHydroelasticProperties, AddContactMate
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import CoulombFriction
 
+from drake_limb.errors import InputError
 from drake_limb.knee.model import KneeModel
 from drake_limb.plant.limb_plant import AddLimbPlant, LimbPlant
 
@@ -67,6 +71,39 @@ def register_contact(plant, scene_graph, geometries, excluded_pairs, joint_dampi
         for a, b in excluded_pairs:
             scene_graph.collision_filter_manager().Apply(
                 CollisionFilterDeclaration().ExcludeBetween(GeometrySet(ids[a]), GeometrySet(ids[b])))
+
+
+def with_contact_meshes(knee, mesh_dir):
+    """Copy of ``knee`` (a ``KneeModel`` or a limb's ``ContactKnee``) whose contact geometries use the mesh files of
+    the same names in ``mesh_dir`` (scenario field ``knee.contact_mesh_dir``: e.g. the implant re-meshed at another
+    resolution by ``tools/prepare_dm_implant.py --edge-length``; poses, materials and compartments unchanged).
+
+    A left limb's ``ContactKnee`` holds mirrored meshes (``limb_knee.write_mirrored_meshes``, ``<stem>_left``): the
+    files of ``mesh_dir`` are the unmirrored sources, mirrored here into ``mesh_dir/left`` (never into the shipped
+    ``models/.../meshes``). Changing the mesh changes the contact physics: ``benchmarks/bench_knee_speed.py``
+    measures the force differences and the speed per resolution."""
+    from drake_limb.knee.limb_knee import write_mirrored_meshes  # (limb_knee imports this module)
+
+    mesh_dir = Path(mesh_dir)
+    if not mesh_dir.is_dir():
+        raise InputError(f"knee.contact_mesh_dir: {mesh_dir} is not a directory of contact meshes")
+    mirrored = (getattr(knee, "extra", None) or {}).get("side") == "left"
+    geometries = []
+    for g in knee.geometries:
+        mesh = Path(g.mesh)
+        name = mesh.name
+        if mirrored:
+            if not mesh.stem.endswith("_left"):
+                raise InputError(f"contact geometry {g.name!r}: mirrored mesh {name} does not end in _left")
+            name = mesh.stem[: -len("_left")] + mesh.suffix
+        source = mesh_dir / name
+        if not source.is_file():
+            raise InputError(f"knee.contact_mesh_dir: {mesh_dir} has no {name} (contact geometry {g.name!r}); it "
+                             "must hold the knee's five mesh files under the knee.yaml names")
+        if mirrored:
+            source = write_mirrored_meshes([SimpleNamespace(mesh=source)], mesh_dir / "left")[str(source)]
+        geometries.append(dataclasses.replace(g, mesh=source))
+    return dataclasses.replace(knee, geometries=tuple(geometries))
 
 
 def _register(model: KneeModel, ids: dict):

@@ -48,6 +48,8 @@ through the Newton iterations; values stay exactly the float solution's).
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -105,18 +107,24 @@ def _circle_wrap(p2, s2, r: float, sigma: int):
 
 
 def wrap_cylinder(p, s, radius: float, length: float = np.inf, quadrant: str = "all") -> SegmentWrap:
-    """Shortest path from p to s (surface frame) over the cylinder x² + y² = radius², axis z."""
-    p, s = np.asarray(p, dtype=float), np.asarray(s, dtype=float)
+    """Shortest path from p to s (surface frame) over the cylinder x² + y² = radius², axis z.
+
+    Written on Python floats (issue #3: 2× faster per call than on small numpy arrays, 23 → 11 µs wrapped) with the
+    same operations in the same order as ``_circle_wrap`` (computed once for both senses); acos, atan2, hypot and mod
+    stay numpy's, whose scalar results differ from ``math``'s in the last bit in 1–9 % of arguments (sqrt, sin, cos
+    agree), so the result is bitwise the numpy-array version's (checked on 2·10⁵ random segments, all quadrants)."""
+    p0, p1, p2 = float(p[0]), float(p[1]), float(p[2])
+    s0, s1, s2 = float(s[0]), float(s[1]), float(s[2])
     r2 = radius * radius
-    if p[0] ** 2 + p[1] ** 2 < r2 or s[0] ** 2 + s[1] ** 2 < r2:
+    if p0 ** 2 + p1 ** 2 < r2 or s0 ** 2 + s1 ** 2 < r2:
         return SegmentWrap(INSIDE)
-    axis, sign = _quadrant(quadrant)
-    d = s - p
-    dxy = d[0] ** 2 + d[1] ** 2
+    axis, sign = _quadrant_of(quadrant)
+    d0, d1, d2 = s0 - p0, s1 - p1, s2 - p2
+    dxy = d0 ** 2 + d1 ** 2
     if dxy < 1e-20:
         return SegmentWrap(NO_WRAP)
-    t12 = -(p[0] * d[0] + p[1] * d[1]) / dxy  # closest approach of the line to the axis
-    near = p + t12 * d
+    t12 = -(p0 * d0 + p1 * d1) / dxy  # closest approach of the line to the axis
+    near = (p0 + t12 * d0, p1 + t12 * d1, p2 + t12 * d2)
     intersects = near[0] ** 2 + near[1] ** 2 < r2 and 0.0 < t12 < 1.0
     if sign == 0:
         if not intersects:
@@ -124,29 +132,44 @@ def wrap_cylinder(p, s, radius: float, length: float = np.inf, quadrant: str = "
         status = MANDATORY
     else:
         status = WRAPPED
-        if _dsign(p[axis]) == sign or _dsign(s[axis]) == sign:
+        pa, sa = (p0, p1, p2)[axis], (s0, s1, s2)[axis]
+        if _dsign(pa) == sign or _dsign(sa) == sign:
             if intersects:
                 status = MANDATORY
-            elif not (_dsign(p[axis]) != _dsign(s[axis]) and _dsign(near[axis]) != sign):
+            elif not (_dsign(pa) != _dsign(sa) and _dsign(near[axis]) != sign):
                 return SegmentWrap(NO_WRAP)
-    cands = [_circle_wrap(p[:2], s[:2], radius, sigma) + (sigma,) for sigma in (1, -1)]
+    # _circle_wrap(p[:2], s[:2], radius, ±1), its sense-independent part once
+    rp, rs = np.hypot(p0, p1), np.hypot(s0, s1)
+    ap, as_ = np.arccos(min(radius / rp, 1.0)), np.arccos(min(radius / rs, 1.0))
+    gp, gs = np.arctan2(p1, p0), np.arctan2(s1, s0)
+    tp, ts = math.sqrt(max(rp * rp - radius * radius, 0.0)), math.sqrt(max(rs * rs - radius * radius, 0.0))
+    cands = []
+    for sigma in (1, -1):
+        f1, f2 = gp + sigma * ap, gs - sigma * as_
+        cands.append((f1, f2, np.mod(sigma * (f2 - f1), 2 * np.pi), sigma))
     if sign != 0 and axis < 2:
         def toward(c):  # component of the arc's mid-direction along the active half-axis
-            mid = c[0] + c[5] * c[2] / 2
-            return sign * (np.cos(mid) if axis == 0 else np.sin(mid))
-        f1, f2, theta, tp, ts, sigma = max(cands, key=lambda c: (toward(c), -c[2]))
+            mid = c[0] + c[3] * c[2] / 2
+            return sign * (math.cos(mid) if axis == 0 else math.sin(mid))
+        f1, f2, theta, sigma = max(cands, key=lambda c: (toward(c), -c[2]))
     else:
-        f1, f2, theta, tp, ts, sigma = min(cands, key=lambda c: c[2])
+        f1, f2, theta, sigma = min(cands, key=lambda c: c[2])
     l2 = tp + radius * theta + ts
-    dz = s[2] - p[2]
-    z1 = p[2] + dz * tp / l2
-    z2 = p[2] + dz * (tp + radius * theta) / l2
+    dz = s2 - p2
+    z1 = p2 + dz * tp / l2
+    z2 = p2 + dz * (tp + radius * theta) / l2
     half = length / 2
     if abs(z1) > half and abs(z2) > half:
         return SegmentWrap(NO_WRAP)
-    t1 = np.array([radius * np.cos(f1), radius * np.sin(f1), z1])
-    t2 = np.array([radius * np.cos(f2), radius * np.sin(f2), z2])
+    t1 = np.array([radius * math.cos(f1), radius * math.sin(f1), z1])
+    t2 = np.array([radius * math.cos(f2), radius * math.sin(f2), z2])
     return SegmentWrap(status, t1, t2, float(np.hypot(radius * theta, z2 - z1)), sigma=sigma)
+
+
+@functools.lru_cache(maxsize=None)
+def _quadrant_of(quadrant: str) -> tuple[int, int]:
+    """``_quadrant``, cached (called per segment and step by ``wrap_cylinder``)."""
+    return _quadrant(quadrant)
 
 
 def cylinder_wrap_autodiff(p, s, radius: float, sigma: int):
