@@ -196,10 +196,14 @@ def _emg_trim(builder, scenario, muscles, paths, limb, times, q_ref, v_ref, mode
 
 def emg_so_inputs(scenario: Scenario, times, names) -> dict:
     """Strategy D's EMG arguments of ``emg_assisted_forces`` from ``controller.emg`` (file, map, time_offset,
-    normalization trial_peak | calibrated, calibration_window)."""
+    normalization trial_peak | calibrated, calibration_window), and its SO's ``controller.activation_bounds``,
+    cost exponent ``controller.so.exponent`` and passive fiber force ``controller.so.passive`` (include | exclude)."""
+    so = {"activation_bounds": scenario.get("controller.activation_bounds"),
+          "exponent": scenario.number("controller.so.exponent", positive=True),
+          "passive": scenario.choice("controller.so.passive", ("include", "exclude")) == "include"}
     if scenario.get("controller.emg.file") is None:
-        return {}
-    return {"emg": emg_channel_envelopes(times, names, scenario.path("controller.emg.file"),
+        return so
+    return {**so, "emg": emg_channel_envelopes(times, names, scenario.path("controller.emg.file"),
                                          scenario.get("controller.emg.map"),
                                          time_offset=scenario.number("controller.emg.time_offset"),
                                          delay=scenario.number("controller.emg.delay_s")),

@@ -41,7 +41,10 @@ DEFAULTS = {
                            "calibration_window": None, "delay_s": 0.0},
                    "trim": {"stiffness": 1.0e8, "damping": 1.0e6},
                    # strategy D (kind: emg_assisted_so; force_driven also uses prescribe_gains)
-                   "so": {"bound_width": 0.1, "reserve_weight": 1.0e3}},
+                   # exponent: p of the SO cost Σ a^p (2: minimum effort; 3: Crowninshield & Brand 1981); passive:
+                   # include | exclude the fibers' passive force (controllers/force_table.py); D's SO also takes
+                   # controller.activation_bounds
+                   "so": {"bound_width": 0.1, "reserve_weight": 1.0e3, "exponent": 2.0, "passive": "include"}},
     "muscles": {"activation_time_constant": 0.010, "deactivation_time_constant": 0.040, "tendon": "rigid"},
     "simulation": {"time_step": 1e-3, "log_period": 5e-3, "divergence_deg": 20.0, "settle_s": 0.0},
     "output": {"plots": True, "sto": True, "csv": True},
@@ -174,6 +177,10 @@ def scenario_from_dict(spec: dict, base: Path, source: str = "<scenario>") -> Sc
             raise InputError("controller.neural_delay_s must be >= 0", source)
         if s.choice("controller.predefined.source", ("none", "emg_rms", "cmc")) != "none":
             s.path("controller.predefined.file")
+    s.choice("controller.so.passive", ("include", "exclude"))
+    if not s.number("controller.so.exponent") > 1:
+        raise InputError("controller.so.exponent (p of the static optimization's cost Σ a^p) must be > 1, e.g. 2 "
+                         "(minimum effort) or 3 (Crowninshield & Brand 1981)", source)
     if s.number("controller.emg.delay_s") < 0:
         raise InputError("controller.emg.delay_s (electromechanical delay) must be >= 0 s: it shifts the EMG "
                          "envelopes later in time", source)

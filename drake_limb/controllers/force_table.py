@@ -7,6 +7,14 @@ paths at the trial's kinematics, and the activations
     minimize Σ a_m²   subject to   Rᵀ (F_active ⊙ a + F_passive) + r = τ_ID,
     a_m ∈ [EMG_m − w, EMG_m + w] ∩ [0.02, 1] (muscles with EMG),  [0.02, 1] otherwise   (w = 0.1)
 
+(the bounds [a_min, a_max] = ``controller.activation_bounds``, default [0.02, 1]; the cost Σ a_m^p with
+``controller.so.exponent`` p, default 2; without ``controller.emg`` no EMG bands: plain minimum-effort SO).
+``controller.so.passive: exclude`` sets F_passive = 0 in the SO and in the applied forces, F = F_active ⊙ a: the
+fibers' passive elastic force left out, as OpenSim's (3.x) static optimization does (opensim-core issues #439,
+#3910) and with it the OpenSim SO + JointReaction result for this trial (Modenese et al. 2021); a stated
+modelling choice for models whose passive curves exceed in vivo passive joint moments (Silder et al. 2007;
+Uhlrich et al. 2022 recalibrated the Rajagopal model's for that reason).
+
 (``drake_limb.optimization.static_optimization``; r: heavily weighted reserves). Muscle force F = F_active ⊙ a +
 F_passive.
 
@@ -60,14 +68,18 @@ def emg_assisted_forces(paths, arrays: MuscleArrays, q: np.ndarray, v: np.ndarra
                         *, excitations: np.ndarray | None = None, bound_width: float = EMG_BOUND_WIDTH,
                         reserve_weight: float = 1.0e3, moment_arms=None, time=None, muscles=None,
                         coordinates=None, emg: ChannelEnvelopes | None = None, normalization: str = "trial_peak",
-                        calibration_window=None) -> EmgAssistedForces:
+                        calibration_window=None, activation_bounds=(A_MIN, A_MAX),
+                        exponent: float = 2.0, passive: bool = True) -> EmgAssistedForces:
     """Step 1 (module docstring) along rows q, v (T, nq), (T, nv) of plant positions/velocities with τ_ID (T, k)
     of the coordinates ``v_indices`` (k). ``excitations`` (T, n): the EMG envelopes, NaN columns for muscles
     without EMG (None: [0.02, 1] for all). ``moment_arms(R, q_row) -> R`` (n, nv) replaces the paths' moment arms
     with the controller's (e.g. a contact knee's through the patella track, ``knee_moment_arms``).
     ``emg`` (channel envelopes on the frames, ``emg_channel_envelopes``) replaces ``excitations``: with
     ``normalization`` "trial_peak" its trial-peak excitations; "calibrated" the gains fitted on the frames of
-    ``time`` within ``calibration_window`` [t0, t1] (module docstring)."""
+    ``time`` within ``calibration_window`` [t0, t1] (module docstring). ``activation_bounds`` [a_min, a_max] and
+    ``exponent`` p (cost Σ a^p) apply to the SO and to the calibration's reference SO alike; ``passive`` False:
+    no passive fiber force (F_passive = 0, module docstring)."""
+    a_min, a_max = (float(x) for x in activation_bounds)
     vi = np.asarray(v_indices, dtype=int)
     R, Fa, Fp, norm_l = [], [], [], []
     for qk, vk in zip(q, v):
@@ -77,7 +89,7 @@ def emg_assisted_forces(paths, arrays: MuscleArrays, q: np.ndarray, v: np.ndarra
         Rk = geom.moment_arms if moment_arms is None else moment_arms(geom.moment_arms, qk)
         R.append(Rk[:, vi])
         Fa.append(f.active_per_activation)
-        Fp.append(f.passive)
+        Fp.append(f.passive if passive else np.zeros_like(f.passive))
         norm_l.append(state.norm_fiber_length)
     R, Fa, Fp = np.array(R), np.array(Fa), np.array(Fp)
     if normalization not in ("trial_peak", "calibrated"):
@@ -92,9 +104,9 @@ def emg_assisted_forces(paths, arrays: MuscleArrays, q: np.ndarray, v: np.ndarra
                                  "and the frames' times.")
             t = np.asarray(time, dtype=float)
             rows = (t >= float(calibration_window[0]) - 1e-9) & (t <= float(calibration_window[1]) + 1e-9)
-            ref = static_optimization(R[rows], Fa[rows], Fp[rows], np.asarray(tau)[rows], A_MIN, A_MAX,
+            ref = static_optimization(R[rows], Fa[rows], Fp[rows], np.asarray(tau)[rows], a_min, a_max,
                                       reserve_weight=reserve_weight, time=t[rows], muscles=muscles,
-                                      coordinates=coordinates) if rows.any() else None
+                                      coordinates=coordinates, exponent=exponent) if rows.any() else None
             cal = calibrate_gains(emg, ref.activations if ref is not None else np.zeros((0, len(emg.muscles))),
                                   calibration_window, reference_time=t[rows])
             excitations = emg.excitations(cal.gains)
@@ -102,11 +114,11 @@ def emg_assisted_forces(paths, arrays: MuscleArrays, q: np.ndarray, v: np.ndarra
             excitations = emg.excitations()
     elif normalization == "calibrated":
         raise InputError("normalization 'calibrated' needs the EMG channel envelopes (`emg`).")
-    lower, upper = A_MIN, A_MAX
+    lower, upper = a_min, a_max
     if excitations is not None:
-        lower, upper = emg_bounds(excitations, width=bound_width, muscles=muscles)
-    so = static_optimization(R, Fa, Fp, tau, lower, upper,
-                             reserve_weight=reserve_weight, time=time, muscles=muscles, coordinates=coordinates)
+        lower, upper = emg_bounds(excitations, width=bound_width, a_min=a_min, a_max=a_max, muscles=muscles)
+    so = static_optimization(R, Fa, Fp, tau, lower, upper, reserve_weight=reserve_weight, time=time,
+                             muscles=muscles, coordinates=coordinates, exponent=exponent)
     return EmgAssistedForces(activations=so.activations, muscle_forces=so.muscle_forces,
                              norm_fiber_length=np.array(norm_l), result=so, excitations=excitations,
                              calibration=cal)

@@ -8,10 +8,11 @@ the tracked coordinates' inverse-dynamics moments τ (k,) [N·m]:
     subject to  Rᵀ (F_active ⊙ a + F_passive) + r = τ
                 lower_m ≤ a_m ≤ upper_m
 
-with EMG-informed bounds [EMG_m − 0.1, EMG_m + 0.1] ∩ [0.02, 1] for muscles with EMG and [0.02, 1] otherwise
-(`emg_bounds`). The reserve torques r_j (one per coordinate, optimal torque r_opt = 1 N·m, weight w = 1000 by
-default: 1 N·m of reserve costs as much as 1000 fully active muscles) let frames the muscles cannot balance
-still solve; frames whose reserves exceed `reserve_report` are reported. `reserve_weight=None` removes the
+(or Σ_m a_m^p with ``exponent`` p ≠ 2, e.g. p = 3: Crowninshield & Brand 1981, J Biomech 14:793, the muscle
+endurance criterion), with EMG-informed bounds [EMG_m − 0.1, EMG_m + 0.1] ∩ [0.02, 1] for muscles with EMG and
+[0.02, 1] otherwise (`emg_bounds`). The reserve torques r_j (one per coordinate, optimal torque r_opt = 1 N·m,
+weight w = 1000 by default: 1 N·m of reserve costs as much as 1000 fully active muscles) let frames the muscles
+cannot balance still solve; frames whose reserves exceed `reserve_report` are reported. `reserve_weight=None` removes the
 reserves (hard equality; an infeasible frame returns success=False with the bounded least-squares activations).
 
 Solver. The problem is a strictly convex QP with a diagonal Hessian, box bounds and k (≈ 3) equality
@@ -26,6 +27,8 @@ random 19-muscle frames) at the exact optimum: stationarity and bounds hold by c
 scipy SLSQP (analytic gradients); without reserves an infeasible frame is detected by bounded least squares.
 Exact to round-off (unlike OSQP's ADMM tolerance), no MathematicalProgram built per frame: ≈ 0.2 ms per
 warm-started frame (19 muscles, 3 coordinates) in numpy.
+For p ≠ 2 the problem is convex but not a QP (a ≥ 0): every frame is solved by scipy SLSQP with analytic
+gradients (p a^(p−1), 2 w r / r_opt²), warm-started from the previous frame's solution (≈ 5–20 ms a frame).
 """
 
 from __future__ import annotations
@@ -135,14 +138,18 @@ def _check_frame(R, F_active, F_passive, tau, lower, upper):
 def static_optimization_frame(R, F_active, F_passive, tau, lower=A_MIN, upper=A_MAX, *,
                               reserve_weight: float | None = DEFAULT_RESERVE_WEIGHT,
                               reserve_optimal_force: float = DEFAULT_RESERVE_OPTIMAL_FORCE,
-                              multipliers0=None, tol: float = 1e-9, max_iterations: int = 60
-                              ) -> StaticOptimizationFrame:
+                              multipliers0=None, tol: float = 1e-9, max_iterations: int = 60,
+                              exponent: float = 2.0, x0=None) -> StaticOptimizationFrame:
     """Solve one frame (see the module docstring). R (n, k); F_active, F_passive, lower, upper (n,); tau (k,).
 
     tol: accepted moment residual [N·m], relative to max(1, |τ − Rᵀ F_passive|).
     multipliers0: the previous frame's `multipliers` (warm start); None starts from the unbounded solution.
+    exponent: p of the activation cost Σ a^p (2: the QP below; otherwise SLSQP, warm-started from ``x0``, the
+    previous frame's [activations; reserves]).
     """
     R, Fa, Fp, tau, lo, hi = _check_frame(R, F_active, F_passive, tau, lower, upper)
+    if exponent != 2.0:
+        return _power_frame(R, Fa, Fp, tau, lo, hi, float(exponent), reserve_weight, reserve_optimal_force, tol, x0)
     n, k = R.shape
     with_reserves = reserve_weight is not None
     if with_reserves and not (reserve_weight > 0 and reserve_optimal_force > 0):
@@ -254,18 +261,58 @@ def _fallback(A, b, c, l, u, x0, atol, with_reserves, n):
     return x, lam, "slsqp", ok, "" if ok else f"SLSQP: {res.message}"
 
 
+def _power_frame(R, Fa, Fp, tau, lo, hi, p, reserve_weight, reserve_optimal_force, tol, x0):
+    """One frame of min Σ a^p + w Σ (r/r_opt)² s.t. Rᵀ(F_active ⊙ a + F_passive) + r = τ, lo ≤ a ≤ hi (p > 1,
+    lo ≥ 0: convex), by SLSQP with analytic gradients; without reserves an infeasible frame is reported as such."""
+    from scipy.optimize import lsq_linear, minimize
+
+    if not p > 1.0:
+        raise InputError(f"static optimization: the activation cost exponent must be > 1 (convex), got {p:g}.")
+    if np.any(lo < 0):
+        raise InputError(f"static optimization: an activation cost a^{p:g} needs lower bounds >= 0, got {lo.min():g}.")
+    n, k = R.shape
+    B = R.T * Fa
+    b = tau - R.T @ Fp
+    with_reserves = reserve_weight is not None
+    cr = reserve_weight / reserve_optimal_force ** 2 if with_reserves else 0.0
+    A = np.hstack([B, np.eye(k)]) if with_reserves else B
+    l = np.concatenate([lo, np.full(k, -np.inf)]) if with_reserves else lo
+    u = np.concatenate([hi, np.full(k, np.inf)]) if with_reserves else hi
+    atol = tol * max(1.0, float(np.max(np.abs(b))) if k else 1.0)
+    if x0 is None or len(x0) != len(l):
+        x0 = lsq_linear(A, b, bounds=(l, u), method="bvls").x
+    pos = lambda x: np.maximum(x[:n], 0.0)  # noqa: E731  (= a on the feasible set; SLSQP may step just outside)
+    cost = lambda x: float(np.sum(pos(x) ** p) + cr * np.sum(x[n:] ** 2))  # noqa: E731
+    grad = lambda x: np.concatenate([p * pos(x) ** (p - 1.0), 2.0 * cr * x[n:]])  # noqa: E731
+    bounds = [(lo_i, None if not np.isfinite(hi_i) else hi_i) if np.isfinite(lo_i) else (None, None)
+              for lo_i, hi_i in zip(l, u)]
+    res = minimize(cost, np.clip(x0, l, u), jac=grad, method="SLSQP", bounds=bounds,
+                   constraints=[{"type": "eq", "fun": lambda x: A @ x - b, "jac": lambda x: A}],
+                   options={"ftol": 1e-15, "maxiter": 500})
+    x = np.clip(res.x, l, u)
+    worst = float(np.max(np.abs(A @ x - b), initial=0.0))
+    ok = worst <= max(atol, 1e-6)
+    a = x[:n]
+    r = x[n:] if with_reserves else np.zeros(k)
+    forces = Fa * a + Fp
+    moments = R.T @ forces
+    return StaticOptimizationFrame(a, r, forces, moments, tau - moments - r, cost(x), ok, int(res.nit), np.zeros(k),
+                                   "slsqp (a^p)", "" if ok else f"SLSQP: {res.message} (residual {worst:.3g} N·m)")
+
+
 def static_optimization(R, F_active, F_passive, tau, lower=A_MIN, upper=A_MAX, *,
                         reserve_weight: float | None = DEFAULT_RESERVE_WEIGHT,
                         reserve_optimal_force: float = DEFAULT_RESERVE_OPTIMAL_FORCE,
                         time=None, muscles: Sequence[str] | None = None, coordinates: Sequence[str] | None = None,
-                        reserve_report: float = DEFAULT_RESERVE_REPORT, tol: float = 1e-9
-                        ) -> StaticOptimizationResult:
+                        reserve_report: float = DEFAULT_RESERVE_REPORT, tol: float = 1e-9,
+                        exponent: float = 2.0) -> StaticOptimizationResult:
     """Solve T frames, warm-starting each from the previous frame's multipliers.
 
     R (T, n, k) or (n, k) for constant moment arms; F_active, F_passive (T, n) or (n,); tau (T, k);
     lower, upper (T, n), (n,) or scalars (e.g. from `emg_bounds`). Frames whose reserves exceed `reserve_report`
     [N·m] are listed in `reserve_frames` and summarised in one UserWarning (coordinate, worst time and value);
-    failed frames (no reserves, infeasible) likewise.
+    failed frames (no reserves, infeasible) likewise. ``exponent``: p of the activation cost Σ a^p (module
+    docstring).
     """
     tau = np.atleast_2d(np.asarray(tau, dtype=float))
     T, k = tau.shape
@@ -291,12 +338,14 @@ def static_optimization(R, F_active, F_passive, tau, lower=A_MIN, upper=A_MAX, *
     coordinates = tuple(coordinates) if coordinates is not None else tuple(f"coordinate {j}" for j in range(k))
     out = {key: np.zeros((T, m)) for key, m in (("a", n), ("r", k), ("f", n), ("mom", k), ("res", k))}
     cost, success, iters = np.zeros(T), np.zeros(T, dtype=bool), np.zeros(T, dtype=int)
-    lam = None
+    lam, x_prev = None, None
     for t in range(T):
         fr = static_optimization_frame(R[t], Fa[t], Fp[t], tau[t], lo[t], hi[t], reserve_weight=reserve_weight,
-                                       reserve_optimal_force=reserve_optimal_force, multipliers0=lam, tol=tol)
+                                       reserve_optimal_force=reserve_optimal_force, multipliers0=lam, tol=tol,
+                                       exponent=exponent, x0=x_prev)
         if fr.solver == "dual-newton":
             lam = fr.multipliers
+        x_prev = np.concatenate([fr.activations, fr.reserves]) if reserve_weight is not None else fr.activations
         out["a"][t], out["r"][t], out["f"][t] = fr.activations, fr.reserves, fr.muscle_forces
         out["mom"][t], out["res"][t] = fr.muscle_moments, fr.residual
         cost[t], success[t], iters[t] = fr.cost, fr.success, fr.iterations
