@@ -17,8 +17,8 @@ The scenario is a ``run`` scenario plus an ``optimization:`` block (defaults in 
       prescribe_tracked: false  # true: tracked q, v follow the filtered trial exactly (muscle redundancy problem)
       tendon: null           # null: the scenario's muscles.tendon (the simulation's); or rigid | elastic
 
-Model: the SAME description as the simulation, built as the continuous plant ``AddLimbPlant(None, ...,
-time_step=0.0)``; the same muscles with the same tendon model as the simulation (``muscles.tendon``: rigid, or
+Model: the SAME description as the simulation, built as the continuous plant ``ContinuousLimbPlant(model)``
+(time_step 0); the same muscles with the same tendon model as the simulation (``muscles.tendon``: rigid, or
 elastic = De Groote 2016's implicit formulation with the normalized tendon force as a state, on the curves the
 simulation uses; ``optimization.tendon`` overrides it, e.g. ``rigid`` beside an elastic strategy A, a stated
 simplification), the same activation time constants
@@ -44,7 +44,7 @@ from drake_limb.muscles.paths import MusclePaths
 from drake_limb.optimization.knot_dynamics import KnotDynamics
 from drake_limb.optimization.transcription import SOLVERS, CollocationWeights, TrapezoidalTracking
 from drake_limb.plant.inverse_dynamics import plant_positions, plant_velocities
-from drake_limb.plant.limb_plant import AddLimbPlant, LimbPlant
+from drake_limb.plant.limb_plant import ContinuousLimbPlant, LimbPlant
 from drake_limb.scenario import Scenario, _merge, scenario_from_dict
 
 # Default window: 0.75–1.10 s of the right stance (0.618–1.410 s), i.e. after the loading response and before
@@ -175,8 +175,7 @@ def build_gait_problem(scenario: Scenario, spec: OptimizationSpec) -> GaitProble
         raise InputError(f"optimization.window {list(spec.window)} is outside the trial "
                          f"[{trial.start:.3f}, {trial.end:.3f}] s", scenario.source)
     description = model.description
-    limb = AddLimbPlant(None, description, time_step=0.0, prescribed=model.prescribed,
-                        coupled_reference=model.coupled_reference)
+    limb = ContinuousLimbPlant(model)
     plant = limb.plant
     grf_body = scenario.get("trial.grf_body")
     if not plant.HasBodyNamed(grf_body):

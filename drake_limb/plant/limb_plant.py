@@ -302,3 +302,10 @@ def AddLimbPlant(builder, description: LimbDescription, *, time_step: float = 1e
     actuated = tuple(plant.get_joint_actuator(i).joint().name() for i in plant.GetJointActuatorIndices())
     return LimbPlant(plant=plant, scene_graph=scene_graph, description=description, model_instance=instance,
                      prescribed=actuated, coupled_offsets=coupled_offsets)
+
+
+def ContinuousLimbPlant(model) -> LimbPlant:
+    """A ``LimbModel``'s standalone continuous plant (time step 0, its prescribed coordinates and coupled-joint
+    reference): the plant of inverse dynamics, collocation and path evaluation outside a simulation diagram."""
+    return AddLimbPlant(None, model.description, time_step=0.0, prescribed=model.prescribed,
+                        coupled_reference=model.coupled_reference)

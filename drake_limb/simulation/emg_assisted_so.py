@@ -23,7 +23,7 @@ from drake_limb.controllers.force_table import emg_assisted_forces
 from drake_limb.muscles.contraction import MuscleArrays
 from drake_limb.muscles.paths import MusclePaths
 from drake_limb.plant.inverse_dynamics import inverse_dynamics, plant_positions, plant_velocities
-from drake_limb.plant.limb_plant import AddLimbPlant
+from drake_limb.plant.limb_plant import ContinuousLimbPlant
 from drake_limb.scenario import Scenario
 from drake_limb.simulation.simulate import SimulationLog
 
@@ -32,8 +32,7 @@ def run_emg_assisted_so(scenario: Scenario) -> SimulationLog:
     start_wall = wall.perf_counter()
     model, trial = load_model_and_trial(scenario)
     description = model.description
-    limb = AddLimbPlant(None, description, time_step=0.0, prescribed=model.prescribed,
-                        coupled_reference=model.coupled_reference)
+    limb = ContinuousLimbPlant(model)
     paths = MusclePaths(limb.plant, description.muscles, limb.coupled_offsets)
     arrays = MuscleArrays.from_muscles(description.muscles)
     period = scenario.number("simulation.log_period", positive=True)

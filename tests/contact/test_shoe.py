@@ -231,14 +231,13 @@ def test_ps_shoe_covers_the_measured_cop_path_in_the_foot_frame():
     from drake_limb.diagrams import load_model_and_trial
     from drake_limb.kinematics.trc import read_trc
     from drake_limb.plant.inverse_dynamics import plant_positions
-    from drake_limb.plant.limb_plant import AddLimbPlant
+    from drake_limb.plant.limb_plant import ContinuousLimbPlant
     from drake_limb.scenario import load_scenario
 
     scenario = load_scenario(ROOT / "diagrams/gait_ps_ss1_shoe.yaml")
     shoe = load_shoe(scenario.path("ground.shoe"))
     model, trial = load_model_and_trial(scenario)
-    limb = AddLimbPlant(None, model.description, time_step=0.0, prescribed=model.prescribed,
-                        coupled_reference=model.coupled_reference)
+    limb = ContinuousLimbPlant(model)
     plant, ctx = limb.plant, limb.plant.CreateDefaultContext()
     markers = read_trc(scenario.path("trial.coordinates").parents[1] / "trc/PS_ngait_og_ss1.trc",
                        ["LMidfootMedial", "LMidfootLateral"])

@@ -29,12 +29,11 @@ SWING = (1.533, 1.821)  # s: maximum knee flexion to full extension of the RRA k
 def ours():
     from drake_limb.model.limb_model import load_limb_model
     from drake_limb.muscles.paths import MusclePaths
-    from drake_limb.plant.limb_plant import AddLimbPlant
+    from drake_limb.plant.limb_plant import ContinuousLimbPlant
 
     model = load_limb_model(LIMB)
     d = model.description
-    limb = AddLimbPlant(None, d, time_step=0.0, prescribed=model.prescribed,
-                        coupled_reference=model.coupled_reference)
+    limb = ContinuousLimbPlant(model)
     return model, limb, MusclePaths(limb.plant, d.muscles, limb.coupled_offsets)
 
 

@@ -86,11 +86,10 @@ def test_ellipsoid_wrap_autodiff_vs_finite_differences(radii, p, s):
 def _dm_paths(root, sphere: bool):
     from drake_limb.model.limb_model import load_limb_model
     from drake_limb.muscles.paths import MusclePaths
-    from drake_limb.plant.limb_plant import AddLimbPlant
+    from drake_limb.plant.limb_plant import ContinuousLimbPlant
 
     model = load_limb_model(root / "models" / "dm_right_hinge" / "limb.yaml")
-    limb = AddLimbPlant(None, model.description, time_step=0.0, prescribed=model.prescribed,
-                        coupled_reference=model.coupled_reference)
+    limb = ContinuousLimbPlant(model)
     wrapped = [m for m in model.description.muscles if m.wraps]
     if sphere:  # the gastrocnemius condyle ellipsoid as a sphere of radius 29 mm (its smaller axes' mean)
         wrapped = [dataclasses.replace(m, wraps=tuple(dataclasses.replace(x, kind="sphere", dimensions=(0.029,))

@@ -354,11 +354,10 @@ def test_default_gait_diagram_converts_to_autodiff():
 
 def _model_paths(root, name, pose, wrapped_only=True):
     from drake_limb.model.limb_model import load_limb_model
-    from drake_limb.plant.limb_plant import AddLimbPlant
+    from drake_limb.plant.limb_plant import ContinuousLimbPlant
 
     model = load_limb_model(root / "models" / name / "limb.yaml")
-    limb = AddLimbPlant(None, model.description, time_step=0.0, prescribed=model.prescribed,
-                        coupled_reference=model.coupled_reference)
+    limb = ContinuousLimbPlant(model)
     plant = limb.plant
     wrapped = [m for m in model.description.muscles if m.wraps or not wrapped_only]
     paths = MusclePaths(plant, wrapped, limb.coupled_offsets)

@@ -20,12 +20,11 @@ POSES = [(0.0, 0.0, 0.0), (0.6, -1.0, 0.2), (0.45, -0.15, 0.1), (-0.25, -0.5, -0
 def ours():
     from drake_limb.model.limb_model import load_limb_model
     from drake_limb.muscles.paths import MusclePaths
-    from drake_limb.plant.limb_plant import AddLimbPlant
+    from drake_limb.plant.limb_plant import ContinuousLimbPlant
 
     model = load_limb_model(LIMB)
     d = model.description
-    limb = AddLimbPlant(None, d, time_step=0.0, prescribed=model.prescribed,
-                        coupled_reference=model.coupled_reference)
+    limb = ContinuousLimbPlant(model)
     return model, limb, MusclePaths(limb.plant, d.muscles, limb.coupled_offsets)
 
 
