@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import PrismaticJoint, RevoluteJoint, SpatialInertia, UnitInertia
+from pydrake.multibody.tree import PrismaticJoint, SpatialInertia, UnitInertia
 
 from drake_limb.errors import InputError
 from drake_limb.model.description import Muscle, PathPoint
@@ -15,6 +15,7 @@ from drake_limb.muscles.contraction import MuscleArrays
 from drake_limb.muscles.paths import MusclePaths
 from drake_limb.optimization.knot_dynamics import KnotDynamics
 from drake_limb.optimization.transcription import CollocationWeights, TrapezoidalTracking
+from tests.optimization.arm import G, L_COM, M_ARM, arm_plant
 
 
 def _slider(mass: float):
@@ -60,21 +61,14 @@ def test_rest_to_rest_double_integrator_matches_analytic_optimum(solver):
 # r = h d cos θ / l_MT, gravity moment m g L cos θ, so the hold needs F_T = m g L / r and the cheapest activation is
 # a* = (F_T/cos α − F_max f_PE(l̃))/(F_max f_L(l̃) f_V(0)), l̃ = (l_MT − l_TS)/l_opt (rigid tendon, α0 = 0).
 # ----------------------------------------------------------------------------------------------------------------
-M_ARM, L_COM, H_ORIGIN, D_INSERT, G = 2.0, 0.3, 0.3, 0.2, 9.81
+H_ORIGIN, D_INSERT = 0.3, 0.2
 MUSCLE = Muscle(name="lifter", max_isometric_force=200.0, optimal_fiber_length=0.11, tendon_slack_length=0.25,
                 pennation_angle_at_optimal=0.0,
                 path=(PathPoint("world", (0.0, H_ORIGIN, 0.0)), PathPoint("arm", (D_INSERT, 0.0, 0.0))))
 
 
 def _arm():
-    from pydrake.multibody.tree import RotationalInertia
-
-    plant = MultibodyPlant(0.0)
-    body = plant.AddRigidBody("arm", SpatialInertia.MakeFromCentralInertia(
-        M_ARM, np.array([L_COM, 0.0, 0.0]), RotationalInertia(1e-3, 1e-3, 1e-3)))
-    plant.AddJoint(RevoluteJoint("theta", plant.world_frame(), body.body_frame(), [0.0, 0.0, 1.0]))
-    plant.mutable_gravity_field().set_gravity_vector([0.0, -G, 0.0])
-    plant.Finalize()
+    plant = arm_plant()
     arrays = MuscleArrays.from_muscles([MUSCLE])
     return plant, KnotDynamics(plant, ["theta"], paths=MusclePaths(plant, (MUSCLE,)), arrays=arrays)
 

@@ -7,8 +7,6 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.autodiffutils import ExtractGradient, InitializeAutoDiff
-from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import RevoluteJoint, RotationalInertia, SpatialInertia
 
 from drake_limb.model.description import Muscle, PathPoint
 from drake_limb.muscles import curves
@@ -18,6 +16,7 @@ from drake_limb.muscles.paths import MusclePaths
 from drake_limb.optimization.knot_dynamics import KnotDynamics
 from drake_limb.optimization.partials import elastic_tendon_partials
 from drake_limb.optimization.transcription import CollocationWeights, TrapezoidalTracking
+from tests.optimization.arm import G, L_COM, M_ARM, arm_plant
 
 
 def _fd(f, x, h=1e-6):
@@ -28,7 +27,6 @@ def _fd(f, x, h=1e-6):
 # An arm of mass m (centre of mass at L) hinged at the origin about z, gravity −y, lifted by muscles from
 # (0, h, 0) on the world to (d, 0, 0) on the arm: at θ = 0, l_MT = sqrt(d² + h²) and the moment arm r = h d / l_MT.
 # ----------------------------------------------------------------------------------------------------------------
-M_ARM, L_COM, G = 2.0, 0.3, 9.81
 
 
 def _muscle(name, h, d, F, l_opt, l_ts, alpha0, strain=curves.DEFAULT_TENDON_STRAIN):
@@ -46,12 +44,7 @@ def _helper(strain=curves.DEFAULT_TENDON_STRAIN):
 
 
 def _arm(muscles, tendon):
-    plant = MultibodyPlant(0.0)
-    body = plant.AddRigidBody("arm", SpatialInertia.MakeFromCentralInertia(
-        M_ARM, np.array([L_COM, 0.0, 0.0]), RotationalInertia(1e-3, 1e-3, 1e-3)))
-    plant.AddJoint(RevoluteJoint("theta", plant.world_frame(), body.body_frame(), [0.0, 0.0, 1.0]))
-    plant.mutable_gravity_field().set_gravity_vector([0.0, -G, 0.0])
-    plant.Finalize()
+    plant = arm_plant()
     arrays = MuscleArrays.from_muscles(muscles)
     return KnotDynamics(plant, ["theta"], paths=MusclePaths(plant, tuple(muscles)), arrays=arrays, tendon=tendon)
 
