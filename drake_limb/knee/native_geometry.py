@@ -7,8 +7,9 @@ there). All in the Lenhart body frames (right knee, +x anterior, +y superior, +z
 
 * femoral condyles (rigid, femur_distal_r): closed spheres centred ON the knee_r flexion axis (the z axis through the
   femur_distal_r origin), one per compartment — flexion about that axis then rolls neither sphere;
-* tibial plateaus (compliant, tibia_proximal_r): height fields y = y0 + |p − c|² / (2 ρ) over an elliptical
-  footprint (concave, radius ρ), made a slab of thickness T below the surface (``tetrahedralize_offset``, 2 layers);
+* tibial plateaus (compliant, tibia_proximal_r): height fields y = y0 + (x − x_c)² / (2 ρ) + (z − z_c)² / (2 ρ_ML)
+  over an elliptical footprint (concave; sagittal radius ρ, frontal radius ρ_ML, default ρ), made a slab of
+  thickness T below the surface (``tetrahedralize_offset``, 2 layers);
 * trochlea (rigid, femur_distal_r): a surface of revolution about the flexion axis, radius
   r(φ, z) = r0(φ) + (z − z_g)² / (2 ρ_g) (a groove of frontal radius ρ_g; r0 linear in the polar angle φ, the
   J-curve's decreasing radius), closed by an inward offset (``close_by_offset``);
@@ -104,12 +105,18 @@ def _disc_grid(semi_axes, spacing: float) -> tuple[np.ndarray, np.ndarray]:
     return pts, tri
 
 
-def plateau_surface(centre_xz, semi_axes_xz, y0: float, radius: float, spacing: float) -> TriangleMesh:
-    """Tibial plateau: y = y0 + ((x − xc)² + (z − zc)²) / (2 ρ) over the ellipse (semi-axes along x, z), normals +y.
-    ``radius`` ρ > 0 concave (rises to the rim), ``inf`` flat."""
+def plateau_surface(centre_xz, semi_axes_xz, y0: float, radius: float, spacing: float,
+                    radius_ml: float | None = None) -> TriangleMesh:
+    """Tibial plateau: y = y0 + (x − xc)² / (2 ρ) + (z − zc)² / (2 ρ_ML) over the ellipse (semi-axes along x, z),
+    normals +y. ``radius`` ρ (sagittal, AP) and ``radius_ml`` ρ_ML (frontal section; None: = ρ, a spherical cap)
+    > 0 concave (rises to the rim), ``inf`` flat."""
     uw, tri = _disc_grid(semi_axes_xz, spacing)
     x, z = uw[:, 0] + centre_xz[0], uw[:, 1] + centre_xz[1]
-    y = y0 + (uw ** 2).sum(axis=1) / (2 * radius)
+    rho_ml = radius if radius_ml is None else radius_ml
+    if not (radius > 0 and rho_ml > 0):
+        raise InputError(f"tibial plateau radii must be positive (inf: flat), got radius {radius}, "
+                         f"radius_ml {radius_ml}")
+    y = y0 + uw[:, 0] ** 2 / (2 * radius) + uw[:, 1] ** 2 / (2 * rho_ml)
     # (u, w) = (x, z) counter-clockwise ⇒ normal along x × z = −y: flip to face +y.
     return TriangleMesh(np.column_stack([x, y, z]), tri[:, [0, 2, 1]])
 
@@ -168,7 +175,8 @@ def build_native_geometry(spec: dict, source: str = "knee.yaml") -> dict:
     for name in ("tibial_plateau_medial", "tibial_plateau_lateral"):
         c = spec.get(name) or {}
         surf = plateau_surface(_vec(c, "centre_xz", 2, f"{where}.{name}"), _vec(c, "semi_axes_xz", 2, where),
-                               float(c["y0"]), float(c.get("radius", np.inf)), s)
+                               float(c["y0"]), float(c.get("radius", np.inf)), s,
+                               None if c.get("radius_ml") is None else float(c["radius_ml"]))
         out[f"{name}.vtk"] = ("vtk", tetrahedralize_offset(surf, T, layers=2, direction=(0.0, 1.0, 0.0),
                                                             source=f"{where}.{name}"))
     c = spec.get("trochlea") or {}

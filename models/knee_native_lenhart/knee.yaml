@@ -29,7 +29,10 @@ cartilage_primitives:
   slab_thickness: 0.006         # compliant slab T = femoral + tibial (or patellar) cartilage, 3 + 3 mm (.osim)
   femoral_condyle_medial:  {centre: [0.0, 0.0, -0.020], radius: 0.021, subdivisions: 4}
   femoral_condyle_lateral: {centre: [0.0, 0.0, 0.020], radius: 0.021, subdivisions: 4}
-  tibial_plateau_medial:  {centre_xz: [0.0, -0.020], semi_axes_xz: [0.022, 0.014], y0: -0.021, radius: 0.040}
+  # medial: frontal (ML) section radius 22 mm (cadaver digitisation: medial plateau ~ a semi-cylinder along AP with a
+  # circular ML section of radius 22 +- 1.3 mm, medial femoral condyle ML radius 20 +- 2 mm; README.md); sagittal 40 mm.
+  tibial_plateau_medial:  {centre_xz: [0.0, -0.020], semi_axes_xz: [0.022, 0.014], y0: -0.021, radius: 0.040,
+                           radius_ml: 0.022}
   tibial_plateau_lateral: {centre_xz: [0.0, 0.020], semi_axes_xz: [0.020, 0.013], y0: -0.021, radius: 0.080}
   trochlea: {phi_range_deg: [-80.0, 40.0], radius_range: [0.0327, 0.044], z_range: [-0.020, 0.025],
              groove_z: 0.004, groove_radius: 0.030, thickness: 0.005}

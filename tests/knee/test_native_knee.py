@@ -151,3 +151,79 @@ def test_registered_into_gc5(native):
                 for s in query.ComputeContactSurfaces(HydroelasticContactRepresentation.kPolygon)}
     assert frozenset(("femoral_condyle_medial", "tibial_plateau_medial")) in touching
     assert frozenset(("femoral_condyle_lateral", "tibial_plateau_lateral")) in touching
+
+
+def test_plateau_surface_sagittal_and_frontal_radii():
+    """y = y0 + x²/(2ρ) + z²/(2ρ_ML) on every vertex; ρ_ML omitted = a spherical cap (the lateral plateau)."""
+    from drake_limb.errors import InputError
+    from drake_limb.knee.native_geometry import plateau_surface
+
+    m = plateau_surface((0.0, -0.02), (0.022, 0.014), -0.021, 0.040, 0.0015, radius_ml=0.022)
+    x, y, z = m.vertices.T
+    np.testing.assert_allclose(y, -0.021 + x ** 2 / 0.080 + (z + 0.02) ** 2 / 0.044, atol=1e-12)
+    # The rim rises 14²/(2·22) = 4.45 mm mediolaterally, 22²/(2·40) = 6.05 mm anteroposteriorly.
+    assert abs(y.max() - (-0.021 + 0.022 ** 2 / 0.080)) < 1e-4
+    s = plateau_surface((0.0, 0.02), (0.020, 0.013), -0.021, 0.080, 0.0015)
+    np.testing.assert_allclose(s.vertices[:, 1], -0.021 + (s.vertices[:, 0] ** 2 + (s.vertices[:, 2] - 0.02) ** 2)
+                               / 0.160, atol=1e-12)
+    with pytest.raises(InputError):
+        plateau_surface((0.0, 0.0), (0.02, 0.01), -0.021, 0.040, 0.0015, radius_ml=-0.02)
+
+
+def test_medial_socket_holds_a_mediolateral_push(native):
+    """1000 N compression along the tibia + 200 N medial push on the tibia at 0° (0.3 s, 100 N quadriceps): the
+    femoral medial condyle stays in the medial socket (moves < 3 mm mediolaterally, stays above the slab's mid
+    layer). The load ratio 0.2 is about the medial pull of the subject01 swing where the spherical-cap plateaus
+    (radius 40 mm both ways) let the femur slide off the plateaus (README: measured with the old caps, the sphere
+    centre moved 18.5 mm (z −19.7 → −1.2 mm) and its bottom ended 7 mm below the plateau surface, through the slab)."""
+    from pydrake.common.value import AbstractValue
+    from pydrake.multibody.math import SpatialForce
+    from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import LeafSystem
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from drake_limb.knee.plant import AddKneePlant
+    from drake_limb.ligaments.system import LigamentSystem
+
+    class Loads(LeafSystem):
+        def __init__(self, plant):
+            super().__init__()
+            self.tib, self.pat = plant.GetBodyByName(native.tibia_body), plant.GetBodyByName(native.quadriceps_body)
+            self.DeclareAbstractInputPort("poses", AbstractValue.Make([plant.EvalBodyPoseInWorld(
+                plant.CreateDefaultContext(), self.tib)] * plant.num_bodies()))
+            self.DeclareAbstractOutputPort("forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+                                           self._calc)
+
+        def _calc(self, context, out):
+            R = self.get_input_port(0).Eval(context)[self.tib.index()].rotation().matrix()
+            ft = ExternallyAppliedSpatialForce()
+            ft.body_index, ft.p_BoBq_B = self.tib.index(), np.array([0.0, -0.03, 0.0])
+            ft.F_Bq_W = SpatialForce(np.zeros(3), 1000.0 * R[:, 1] - 200.0 * R[:, 2])   # +y compressive, −z medial
+            fp = ExternallyAppliedSpatialForce()
+            fp.body_index, fp.p_BoBq_B = self.pat.index(), np.asarray(native.quadriceps_point)
+            fp.F_Bq_W = SpatialForce(np.zeros(3), 100.0 * np.asarray(native.quadriceps_direction))
+            out.set_value([ft, fp])
+
+    builder = DiagramBuilder()
+    flex = native.flexion_coordinate
+    kp = AddKneePlant(builder, native, time_step=1e-3, prescribed={flex: (2000.0, 20.0)})
+    plant = kp.plant
+    src = builder.AddSystem(ConstantVectorSource(np.zeros(2)))
+    builder.Connect(src.get_output_port(), plant.get_desired_state_input_port(kp.limb.model_instance))
+    lig = builder.AddSystem(LigamentSystem(plant, native.ligaments))
+    builder.Connect(plant.get_state_output_port(), lig.get_plant_state_input_port())
+    builder.Connect(lig.GetOutputPort("generalized_force"), plant.get_applied_generalized_force_input_port())
+    loads = builder.AddSystem(Loads(plant))
+    builder.Connect(plant.get_body_poses_output_port(), loads.get_input_port(0))
+    builder.Connect(loads.get_output_port(0), plant.get_applied_spatial_force_input_port())
+    sim = Simulator(builder.Build())
+    sim.AdvanceTo(0.3)
+    pc = plant.GetMyContextFromRoot(sim.get_context())
+    X_TF = plant.CalcRelativeTransform(pc, plant.GetBodyByName(native.tibia_body).body_frame(),
+                                       plant.GetBodyByName("femur_distal_r").body_frame())
+    centre = X_TF.multiply(np.array([0.0, 0.0, -0.020]))   # medial condyle sphere centre, tibia frame
+    assert np.all(np.isfinite(centre))
+    assert abs(centre[2] - (-0.020)) < 3e-3                  # socket centre z = −20 mm
+    # sphere bottom (centre − R) above the slab's mid layer (plateau y0 − T/2 = −24 mm)
+    assert centre[1] - 0.021 > -0.021 - 0.003
