@@ -185,9 +185,16 @@ def _emg_trim(builder, scenario, muscles, paths, limb, times, q_ref, v_ref, mode
     nv = plant.num_velocities()
     trim = builder.AddSystem(LengthTrimController(
         n=len(names), nv=nv, pcsa=model.pcsa(), stiffness=scenario.number("controller.trim.stiffness"),
-        damping=scenario.number("controller.trim.damping")))
-    for port in ("musculotendon_length", "musculotendon_speed", "tendon_force", "moment_arms"):
-        builder.Connect(muscles.GetOutputPort(port), trim.GetInputPort(port))
+        damping=scenario.number("controller.trim.damping"),
+        integration=scenario.choice("controller.trim.integration", ("explicit", "implicit")),
+        bound=scenario.choice("controller.trim.bound", ("none", "activation")),
+        time_step=scenario.number("simulation.time_step", positive=True), plant=plant))
+    for port in ("musculotendon_length", "musculotendon_speed", "tendon_force", "moment_arms",
+                 "active_force_per_activation", "passive_force"):
+        if trim.HasInputPort(port):  # (the last two: bound activation only)
+            builder.Connect(muscles.GetOutputPort(port), trim.GetInputPort(port))
+    if trim.HasInputPort("plant_state"):  # implicit: the mass matrix at the step's state
+        builder.Connect(plant.get_state_output_port(), trim.GetInputPort("plant_state"))
     builder.Connect(reference.get_output_port(), trim.GetInputPort("reference_length"))
     zeros = builder.AddSystem(ConstantVectorSource(np.zeros(k)))
     zeros.set_name("no_joint_moment_command")

@@ -39,7 +39,9 @@ DEFAULTS = {
                    # delay [s] shifting the envelopes of B and D later (0: as recorded; 0.01-0.1 s in the literature)
                    "emg": {"file": None, "map": None, "time_offset": 0.0, "normalization": "trial_peak",
                            "calibration_window": None, "delay_s": 0.0},
-                   "trim": {"stiffness": 1.0e8, "damping": 1.0e6},
+                   # trim integration explicit | implicit (linearly implicit, through the plant's mass matrix);
+                   # bound none (no push) | activation (a + Δa in [0, 1]). controllers/emg_trim.py
+                   "trim": {"stiffness": 1.0e8, "damping": 1.0e6, "integration": "explicit", "bound": "none"},
                    # strategy D (kind: emg_assisted_so; force_driven also uses prescribe_gains)
                    # exponent: p of the SO cost Σ a^p (2: minimum effort; 3: Crowninshield & Brand 1981); passive:
                    # include | exclude the fibers' passive force (controllers/force_table.py); D's SO also takes
@@ -170,6 +172,8 @@ def scenario_from_dict(spec: dict, base: Path, source: str = "<scenario>") -> Sc
         for f in ("controller.trim.stiffness", "controller.trim.damping"):
             if s.number(f) < 0:
                 raise InputError(f"{f} must be >= 0", source)
+        s.choice("controller.trim.integration", ("explicit", "implicit"))
+        s.choice("controller.trim.bound", ("none", "activation"))
     if s.get("controller.kind") == "predefined_pid":
         if not isinstance(s.get("controller.coordinate"), str):
             raise InputError("controller.coordinate must name the coordinate strategy C controls", source)
