@@ -51,7 +51,7 @@ def bench_shoe(*, trial: str = "subject01", end: float | None = None, repeats: i
 def knee_comparison(*, scenario: Path = SCENARIOS["ps_ss1_contact"], out: Path | None = None) -> dict:
     """Knee contact forces vs eTibia with the measured GRF applied and with the GRF predicted by the shoe."""
     from drake_limb.diagrams import load_model_and_trial
-    from drake_limb.plant.limb_plant import AddLimbPlant
+    from drake_limb.plant.limb_plant import ContinuousLimbPlant
     from drake_limb.scenario import load_scenario
     from drake_limb.simulation.knee_loads import compare_with_measured, read_measured_knee_forces, tibiofemoral_loads
     from drake_limb.simulation.simulate import simulate
@@ -62,7 +62,7 @@ def knee_comparison(*, scenario: Path = SCENARIOS["ps_ss1_contact"], out: Path |
         sc = load_scenario(scenario, {"ground.mode": mode})
         log = simulate(sc)
         model, _ = load_model_and_trial(sc)
-        limb = AddLimbPlant(None, model.description, time_step=0.0, prescribed=model.prescribed)
+        limb = ContinuousLimbPlant(model)
         loads = tibiofemoral_loads(limb, log)
         measured = read_measured_knee_forces(sc.path("validation.knee_forces"), sc.get("validation.knee_forces_trial"))
         bw = log.body_weight

@@ -67,11 +67,11 @@ def _knee_outputs(scenario, log, summary: dict, model, trial):
     """Contact-knee runs: tibiofemoral/patellofemoral loads (series, summary peaks, measured comparison, plot)."""
     if not log.knee:
         return {}, []
-    from drake_limb.plant.limb_plant import AddLimbPlant
+    from drake_limb.plant.limb_plant import ContinuousLimbPlant
     from drake_limb.simulation.knee_loads import (compare_with_measured, plot_knee_forces,
                                                   read_measured_knee_forces, tibiofemoral_loads)
 
-    limb = AddLimbPlant(None, model.description, time_step=0.0, prescribed=model.prescribed)
+    limb = ContinuousLimbPlant(model)
     loads = tibiofemoral_loads(limb, log)
     bw = log.body_weight
     summary["knee_contact"] = {
