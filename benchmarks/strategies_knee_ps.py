@@ -36,6 +36,10 @@ STRATEGIES = {
     "B": ROOT / "diagrams/gait_ps_ss1_contact_b.yaml",
     "C": ROOT / "diagrams/swing_ps_ss1_contact_c.yaml",
     "D": ROOT / "diagrams/gait_ps_ss1_contact_d.yaml",
+    # D with the EMG gains calibrated against minimum-effort SO on the first half (strategy_d_normalization.py), and
+    # D's step 2 without EMG: minimum-effort SO, passive fibre force excluded (knee_accuracy_ps.py's selection)
+    "D_calibrated": ROOT / "diagrams/gait_ps_ss1_contact_d_calibrated.yaml",
+    "SO_nopassive": ROOT / "diagrams/gait_ps_ss1_contact_so_nopassive.yaml",
 }
 # EMG for the activation comparison of every strategy (A's scenario has no validation.emg of its own).
 EMG = ROOT / "diagrams/gait_ps_ss1_contact_b.yaml"
@@ -155,7 +159,7 @@ def plot_total_force(curves: dict, measured: dict, cycle, rows: dict, path: Path
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="results/strategies_knee_ps")
-    parser.add_argument("--only", default=None, help="comma-separated strategies (default A,B,C,D)")
+    parser.add_argument("--only", default=None, help="comma-separated keys (default all)")
     parser.add_argument("--end", type=float, default=None, help="stop every run at this trial time [s]")
     args = parser.parse_args(argv)
     keys = args.only.split(",") if args.only else list(STRATEGIES)
