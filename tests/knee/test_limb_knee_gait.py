@@ -9,11 +9,12 @@ from pydrake.systems.framework import DiagramBuilder
 
 from drake_limb.errors import InputError
 from drake_limb.knee.limb_knee import joint_pose, load_contact_knee_limb, patella_body
-from drake_limb.knee.limb_knee_gait import effective_moment_arms, knee_moment_arms, settled_secondary
+from drake_limb.knee.limb_knee_gait import effective_moment_arms, settled_secondary
 from drake_limb.model.description import Body
 from drake_limb.model.limb_model import load_limb_model
 from drake_limb.muscles.paths import MusclePaths
 from drake_limb.plant.limb_plant import AddLimbPlant
+from tests.knee.track_checks import quadriceps_arms_along_track
 
 ROOT = Path(__file__).resolve().parents[2]
 GC5 = ROOT.parent / "shared" / "data" / "grand_challenge_PS_fifth_modenese"
@@ -67,26 +68,8 @@ def test_quadriceps_effective_arm_is_minus_dL_dtheta_along_the_track(limb, plant
     virtual-work arm −dL/dθ with the patella on its track (central difference), an extensor arm of 3-6 cm."""
     model, ck = limb
     lp, paths = plant_paths
-    names = [m.name for m in ck.description.muscles]
-    iq = [names.index(m) for m in QUADS]
-    track = ck.patella_track
-    fv = lp.v_index("knee_angle_l")
-
-    def q_at(th):
-        q = lp.plant.GetDefaultPositions().copy()
-        q[lp.q_index("knee_angle_l")] = th
-        for c, v in zip(track.coordinates, track(th)):
-            q[lp.q_index(c)] = v
-        return q
-
-    for deg in (10.0, 30.0, 60.0):
-        th, h = np.radians(deg), 1e-5
-        q = q_at(th)
-        R = paths.evaluate(q).moment_arms
-        assert np.allclose(R[iq, fv], 0.0)
-        eff = knee_moment_arms(ck, lp, R, q)[iq, fv]
-        dL = (paths.evaluate(q_at(th + h)).length - paths.evaluate(q_at(th - h)).length)[iq] / (2 * h)
-        np.testing.assert_allclose(eff, -dL, rtol=2e-3, atol=2e-5)
+    degrees = (10.0, 30.0, 60.0)
+    for deg, eff in zip(degrees, quadriceps_arms_along_track(ck, lp, paths, QUADS, "knee_angle_l", degrees)):
         assert np.all(eff < -0.03) and np.all(eff > -0.07), (deg, eff)
 
 

@@ -14,10 +14,10 @@ from drake_limb.io.osim import read_osim
 from drake_limb.io.yaml_file import read_yaml_mapping
 from drake_limb.knee.limb_knee import joint_pose, load_contact_knee_limb
 from drake_limb.knee.model import load_knee_model
-from drake_limb.knee.limb_knee_gait import knee_moment_arms
 from drake_limb.model.limb_model import load_limb_model
 from drake_limb.muscles.paths import MusclePaths
 from drake_limb.plant.limb_plant import AddLimbPlant
+from tests.knee.track_checks import quadriceps_arms_along_track
 
 ROOT = Path(__file__).resolve().parents[2]
 HINGE = ROOT / "models" / "gait2392_subject01" / "limb.yaml"
@@ -140,24 +140,8 @@ def test_patella_track_is_the_knee_sets_sweep(limb):
     flexed = track(np.radians(-60.0))
     assert flexed[0] > track(0.0)[0] + 0.3 and flexed[4] < track(0.0)[4] - 0.02
     lp, paths = _plant(ck.description, model.prescribed)
-    names = [m.name for m in ck.description.muscles]
-    iq = [names.index(m) for m in QUADS]
-    fv = lp.v_index("knee_angle_r")
-
-    def q_at(th):
-        q = lp.plant.GetDefaultPositions().copy()
-        q[lp.q_index("knee_angle_r")] = th
-        for c, v in zip(track.coordinates, track(th)):
-            q[lp.q_index(c)] = v
-        return q
-    for deg in (-10.0, -30.0, -60.0):
-        th, h = np.radians(deg), 1e-5
-        q = q_at(th)
-        R = paths.evaluate(q).moment_arms
-        assert np.allclose(R[iq, fv], 0.0)
-        eff = knee_moment_arms(ck, lp, R, q)[iq, fv]
-        dL = (paths.evaluate(q_at(th + h)).length - paths.evaluate(q_at(th - h)).length)[iq] / (2 * h)
-        np.testing.assert_allclose(eff, -dL, rtol=2e-3, atol=2e-5)
+    degrees = (-10.0, -30.0, -60.0)
+    for deg, eff in zip(degrees, quadriceps_arms_along_track(ck, lp, paths, QUADS, "knee_angle_r", degrees)):
         assert np.all(eff > 0.02) and np.all(eff < 0.07), (name, deg, eff)
 
 

@@ -1,0 +1,37 @@
+"""The check both contact-knee limbs share: with the patella on the controller's track, the quadriceps' effective
+moment arm about the knee (``knee_moment_arms``) is the virtual-work arm −dL/dθ (central differences)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from drake_limb.knee.limb_knee_gait import knee_moment_arms
+
+
+def positions_on_track(lp, track, flexion: str, theta: float) -> np.ndarray:
+    """The plant's default positions with the knee flexion at ``theta`` and the patella on ``track``."""
+    q = lp.plant.GetDefaultPositions().copy()
+    q[lp.q_index(flexion)] = theta
+    for c, v in zip(track.coordinates, track(theta)):
+        q[lp.q_index(c)] = v
+    return q
+
+
+def quadriceps_arms_along_track(ck, lp, paths, quadriceps, flexion: str, degrees, h: float = 1e-5) -> list:
+    """Per angle: the quadriceps' effective arms, after asserting their plant arm is 0 and the effective arm equals
+    −dL/dθ along the track."""
+    names = [m.name for m in ck.description.muscles]
+    iq = [names.index(m) for m in quadriceps]
+    fv = lp.v_index(flexion)
+    arms = []
+    for deg in degrees:
+        th = np.radians(deg)
+        q = positions_on_track(lp, ck.patella_track, flexion, th)
+        R = paths.evaluate(q).moment_arms
+        assert np.allclose(R[iq, fv], 0.0)
+        eff = knee_moment_arms(ck, lp, R, q)[iq, fv]
+        lengths = [paths.evaluate(positions_on_track(lp, ck.patella_track, flexion, th + s * h)).length[iq]
+                   for s in (1, -1)]
+        np.testing.assert_allclose(eff, -(lengths[0] - lengths[1]) / (2 * h), rtol=2e-3, atol=2e-5)
+        arms.append(eff)
+    return arms
