@@ -167,6 +167,19 @@ def external_loads_file(out: Path, grf_path: Path) -> Path:
     return path
 
 
+def configure_ipopt(solver, *, intervals: int, tolerance: float, max_iterations: int) -> None:
+    """The MocoCasADiSolver settings both Moco benchmarks compare at: trapezoidal mesh of ``intervals``, IPOPT
+    with the same convergence and constraint tolerance as ours, an iteration cap, quiet."""
+    solver.set_num_mesh_intervals(int(intervals))
+    solver.set_transcription_scheme("trapezoidal")
+    solver.set_optim_solver("ipopt")
+    solver.set_optim_convergence_tolerance(tolerance)
+    solver.set_optim_constraint_tolerance(tolerance)
+    solver.set_optim_max_iterations(max_iterations)
+    solver.set_verbosity(0)
+    solver.set_optim_ipopt_print_level(0)
+
+
 def solve_moco(*, gp, out: Path, tolerance: float, max_iterations: int) -> dict:
     """MocoInverse on the same problem as ``gp`` (module docstring, DIFFERENCES); returns the report and arrays."""
     import opensim as osim
@@ -255,15 +268,8 @@ def solve_moco(*, gp, out: Path, tolerance: float, max_iterations: int) -> dict:
         g.setOperation("subtraction")
         g.setExponent(2)
         problem.addGoal(g)
-    solver = osim.MocoCasADiSolver.safeDownCast(study.updSolver())
-    solver.set_num_mesh_intervals(spec.knots - 1)
-    solver.set_transcription_scheme("trapezoidal")
-    solver.set_optim_solver("ipopt")
-    solver.set_optim_convergence_tolerance(tolerance)
-    solver.set_optim_constraint_tolerance(tolerance)
-    solver.set_optim_max_iterations(max_iterations)
-    solver.set_verbosity(0)
-    solver.set_optim_ipopt_print_level(0)
+    configure_ipopt(osim.MocoCasADiSolver.safeDownCast(study.updSolver()), intervals=spec.knots - 1,
+                    tolerance=tolerance, max_iterations=max_iterations)
     start = wall.perf_counter()
     solution = study.solve()
     total = wall.perf_counter() - start

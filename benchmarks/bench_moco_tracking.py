@@ -48,6 +48,7 @@ def moco_study(intervals, tolerance, max_iterations):
     """The example's tracking study (example2DWalking.py, "gaitTracking"), with our mesh, tolerance and
     transcription set on its solver."""
     import opensim as osim
+    from bench_moco import configure_ipopt  # (this folder: benchmarks/)
 
     track = osim.MocoTrack()
     track.setName("gaitTracking")
@@ -69,20 +70,20 @@ def moco_study(intervals, tolerance, max_iterations):
     model = mp.process()
     model.initSystem()
     names = [model.getStateVariableNames().getitem(i) for i in range(model.getNumStateVariables())]
+    def mirror(s):  # a right-side state ends where the left one began, and vice versa
+        if "_r" in s:
+            sym.addStatePair(osim.MocoPeriodicityGoalPair(s, re.sub(r"_r", "_l", s)))
+        if "_l" in s:
+            sym.addStatePair(osim.MocoPeriodicityGoalPair(s, re.sub(r"_l", "_r", s)))
+
     for s in names:
         if s.startswith("/jointset"):
-            if "_r" in s:
-                sym.addStatePair(osim.MocoPeriodicityGoalPair(s, re.sub(r"_r", "_l", s)))
-            if "_l" in s:
-                sym.addStatePair(osim.MocoPeriodicityGoalPair(s, re.sub(r"_l", "_r", s)))
+            mirror(s)
             if not ("_r" in s or "_l" in s or "pelvis_tx/value" in s or "/activation" in s):
                 sym.addStatePair(osim.MocoPeriodicityGoalPair(s))
     for s in names:
         if s.endswith("/activation"):
-            if "_r" in s:
-                sym.addStatePair(osim.MocoPeriodicityGoalPair(s, re.sub(r"_r", "_l", s)))
-            if "_l" in s:
-                sym.addStatePair(osim.MocoPeriodicityGoalPair(s, re.sub(r"_l", "_r", s)))
+            mirror(s)
     sym.addControlPair(osim.MocoPeriodicityGoalPair("/lumbarAct"))
     osim.MocoControlGoal.safeDownCast(problem.updGoal("control_effort")).setWeight(10.0)
     contact = osim.MocoContactTrackingGoal("contact", 1.0)
@@ -112,15 +113,9 @@ def moco_study(intervals, tolerance, max_iterations):
     solver = study.initCasADiSolver()
     for k, val in carried.items():
         getattr(solver, "set_" + k)(val)
-    solver.set_num_mesh_intervals(int(intervals or default_intervals))
-    solver.set_transcription_scheme("trapezoidal")
+    configure_ipopt(solver, intervals=intervals or default_intervals, tolerance=tolerance,
+                    max_iterations=max_iterations)
     solver.set_multibody_dynamics_mode("implicit")
-    solver.set_optim_solver("ipopt")
-    solver.set_optim_convergence_tolerance(tolerance)
-    solver.set_optim_constraint_tolerance(tolerance)
-    solver.set_optim_max_iterations(max_iterations)
-    solver.set_verbosity(0)
-    solver.set_optim_ipopt_print_level(0)
     # The goals must outlive this function (SWIG: addGoal does not keep Python's objects alive -> segfault).
     _KEEP.extend([track, tp, mp, sym, contact, right, left, model])
     return study, model, tp, default_intervals, solver.get_num_mesh_intervals(), solver

@@ -13,6 +13,7 @@ from drake_limb.knee.limb_knee_rig import MakeHangingLimbKneeRig, first_frame, s
 from drake_limb.knee.plant import AddKneePlant
 from drake_limb.ligaments.system import LigamentSystem
 from drake_limb.plant.limb_plant import AddLimbPlant
+from tests.knee.limb_checks import assert_registration_pose
 
 GC5 = Path(__file__).resolve().parents[3] / "shared" / "data" / "grand_challenge_PS_fifth_modenese"
 MOT = GC5 / "IK" / "PS_ngait_og_ss1_kinematics.mot"
@@ -80,10 +81,7 @@ def test_registration(knee_model, limb):
     diagram = builder.Build()
     ctx = plant.GetMyContextFromRoot(diagram.CreateDefaultContext())
     # The registration pose (defaults) puts the tibia and the patella where GC5's hinge knee at 0° puts them.
-    X_WF = plant.EvalBodyPoseInWorld(ctx, plant.GetBodyByName("femur"))
-    for body, ref in (("tibia", ck.extra["X_femur_tibia_limb0"]), ("patella", ck.extra["X_femur_patella_limb"])):
-        X = X_WF.inverse().multiply(plant.EvalBodyPoseInWorld(ctx, plant.GetBodyByName(body)))
-        assert np.allclose(X.GetAsMatrix4(), ref.GetAsMatrix4(), atol=1e-12), body
+    assert_registration_pose(plant, ctx, ck)
     # Ligament lengths at the registration pose = DM's own at the same DM coordinates (mirror + rigid maps).
     lengths = LigamentSystem(plant, ck.ligaments).evaluate(plant.GetPositions(ctx), np.zeros(plant.num_velocities()))
     kp = AddKneePlant(DiagramBuilder(), knee_model)

@@ -14,7 +14,7 @@ from drake_limb.model.description import Body
 from drake_limb.model.limb_model import load_limb_model
 from drake_limb.muscles.paths import MusclePaths
 from drake_limb.plant.limb_plant import AddLimbPlant
-from tests.knee.track_checks import quadriceps_arms_along_track
+from tests.knee.limb_checks import quadriceps_arms_along_track
 
 ROOT = Path(__file__).resolve().parents[2]
 GC5 = ROOT.parent / "shared" / "data" / "grand_challenge_PS_fifth_modenese"

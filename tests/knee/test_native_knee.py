@@ -9,6 +9,7 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 
 from drake_limb.contact.meshes import read_obj, read_vtk_tets, require_closed, tet_volumes
+from tests.knee.limb_checks import assert_registration_pose
 
 ROOT = Path(__file__).resolve().parents[2]
 KNEE_YAML = ROOT / "models" / "knee_native_lenhart" / "knee.yaml"
@@ -128,10 +129,7 @@ def test_registered_into_gc5(native):
     plant = AddLimbPlant(builder, ck.description, time_step=1e-3, prescribed=model.prescribed,
                          before_finalize=ck.before_finalize({})).plant
     ctx = plant.GetMyContextFromRoot(builder.Build().CreateDefaultContext())
-    X_WF = plant.EvalBodyPoseInWorld(ctx, plant.GetBodyByName("femur"))
-    for body, ref in (("tibia", ck.extra["X_femur_tibia_limb0"]), ("patella", ck.extra["X_femur_patella_limb"])):
-        X = X_WF.inverse().multiply(plant.EvalBodyPoseInWorld(ctx, plant.GetBodyByName(body)))
-        assert np.allclose(X.GetAsMatrix4(), ref.GetAsMatrix4(), atol=1e-12), body
+    assert_registration_pose(plant, ctx, ck)
     # Ligament lengths at the registration pose = the native knee's own at the same (right-knee) coordinates.
     lengths = LigamentSystem(plant, ck.ligaments).evaluate(plant.GetPositions(ctx), np.zeros(plant.num_velocities()))
     kp = AddKneePlant(DiagramBuilder(), native)

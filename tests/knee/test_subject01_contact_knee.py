@@ -17,7 +17,7 @@ from drake_limb.knee.model import load_knee_model
 from drake_limb.model.limb_model import load_limb_model
 from drake_limb.muscles.paths import MusclePaths
 from drake_limb.plant.limb_plant import AddLimbPlant
-from tests.knee.track_checks import quadriceps_arms_along_track
+from tests.knee.limb_checks import quadriceps_arms_along_track
 
 ROOT = Path(__file__).resolve().parents[2]
 HINGE = ROOT / "models" / "gait2392_subject01" / "limb.yaml"

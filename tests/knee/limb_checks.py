@@ -1,11 +1,21 @@
-"""The check both contact-knee limbs share: with the patella on the controller's track, the quadriceps' effective
-moment arm about the knee (``knee_moment_arms``) is the virtual-work arm −dL/dθ (central differences)."""
+"""Checks the contact-knee limb tests share: the registration pose puts tibia and patella where the limb's own knee
+put them; with the patella on the controller's track, the quadriceps' effective moment arm about the knee
+(``knee_moment_arms``) is the virtual-work arm −dL/dθ (central differences)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from drake_limb.knee.limb_knee_gait import knee_moment_arms
+
+
+def assert_registration_pose(plant, ctx, ck) -> None:
+    """At the plant's default positions (the registration pose) the tibia and the patella sit, relative to the
+    femur, where the registration put them (``ck.extra``), to 1e-12."""
+    X_WF = plant.EvalBodyPoseInWorld(ctx, plant.GetBodyByName("femur"))
+    for body, ref in (("tibia", ck.extra["X_femur_tibia_limb0"]), ("patella", ck.extra["X_femur_patella_limb"])):
+        X = X_WF.inverse().multiply(plant.EvalBodyPoseInWorld(ctx, plant.GetBodyByName(body)))
+        assert np.allclose(X.GetAsMatrix4(), ref.GetAsMatrix4(), atol=1e-12), body
 
 
 def positions_on_track(lp, track, flexion: str, theta: float) -> np.ndarray:
