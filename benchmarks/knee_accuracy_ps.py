@@ -112,9 +112,15 @@ CONFIGS = {
                                               {"controller.so.residual_iterations": 2,
                                                "controller.so.residual_coordinates": ["knee_angle_l"]},
                                               "as SO_nopassive_lb001_frontal_resid2, the knee flexion residual only"),
-    "SO_residual_knee4": (D / "gait_ps_ss1_contact_so_residual.yaml", {},
-                          "gait_ps_ss1_contact_so_residual: SO_nopassive_lb001_frontal_kneeresid2 with 4 residual "
-                          "iterations (the knee residual levels off: 12.1, 5.9, 4.7, 3.2, 2.8 N m)"),
+    "SO_residual_knee4": (D / "gait_ps_ss1_contact_so_residual.yaml",
+                          {"controller.so.residual_iterations": 4, "controller.so.residual_relaxation": 1.0},
+                          "SO_nopassive_lb001_frontal_kneeresid2 with 4 residual iterations (the knee residual levels "
+                          "off: 12.1, 5.9, 4.7, 3.2, 2.8 N m); the shipped scenario in session 4"),
+    "SO_residual_relax05": (D / "gait_ps_ss1_contact_so_residual.yaml", {},
+                            "gait_ps_ss1_contact_so_residual: SO_residual_knee4 under-relaxed, half the PD residual "
+                            "per rerun (the plain iteration's knee target oscillated frame to frame in terminal "
+                            "swing), up to 8 reruns, the run with the smallest knee residual (12.1, 4.4, 2.7, 2.1, "
+                            "1.9, 1.75, 1.71, 1.73 N m: the 7th)"),
     "A_allknee": (D / "gait_ps_ss1_contact.yaml", {"model": str(ROOT / "models/gc5_ps_left_contact_allknee/limb.yaml")},
                   "strategy A on gc5_ps_left_contact_allknee (groups by the moment arms over ss1: grac_l knee "
                   "flexor; sart_l hip and knee flexor; tfl_l hip flexor and knee extensor)"),

@@ -51,9 +51,10 @@ DEFAULTS = {
                    # include | exclude the fibers' passive force (controllers/force_table.py); D's SO also takes
                    # controller.activation_bounds. residual_iterations (force_driven): rerun N times with the SO's
                    # target moments raised by the PD residual the previous run needed (simulation/simulate.py), on
-                   # residual_coordinates only (null: every tracked coordinate)
+                   # residual_coordinates only (null: every tracked coordinate), a fraction residual_relaxation
+                   # (0, 1] of it per rerun (1: the whole residual)
                    "so": {"bound_width": 0.1, "reserve_weight": 1.0e3, "exponent": 2.0, "passive": "include",
-                          "residual_iterations": 0, "residual_coordinates": None}},
+                          "residual_iterations": 0, "residual_coordinates": None, "residual_relaxation": 1.0}},
     "muscles": {"activation_time_constant": 0.010, "deactivation_time_constant": 0.040, "tendon": "rigid"},
     "simulation": {"time_step": 1e-3, "log_period": 5e-3, "divergence_deg": 20.0, "settle_s": 0.0},
     "output": {"plots": True, "sto": True, "csv": True},
@@ -208,6 +209,10 @@ def scenario_from_dict(spec: dict, base: Path, source: str = "<scenario>") -> Sc
     if chosen is not None and not (isinstance(chosen, list) and all(isinstance(c, str) for c in chosen)):
         raise InputError(f"controller.so.residual_coordinates must be a list of tracked coordinates or null, got "
                          f"{chosen!r}", source)
+    relax = s.number("controller.so.residual_relaxation")
+    if not 0 < relax <= 1:
+        raise InputError(f"controller.so.residual_relaxation must be in (0, 1] (the fraction of the PD residual added "
+                         f"to the SO's target per rerun), got {relax}", source)
     if n_iter and s.get("controller.kind") != "force_driven":
         raise InputError("controller.so.residual_iterations needs controller.kind: force_driven (the SO forces "
                          "driving the limb with its tracked coordinates PD-held)", source)

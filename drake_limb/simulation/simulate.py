@@ -113,28 +113,38 @@ def simulate(scenario: Scenario, *, end: float | None = None, check_every: float
     force has a moment about the implant's flexion axis); what is missing or too much is carried by the PD that
     holds the tracked coordinates, u_PD. Each rerun raises the SO's target by the previous run's PD moments,
     τ_target,k+1 = τ_target,k + u_PD,k (a fixed-point iteration towards u_PD = 0, the muscles carrying the
-    motion, as COMAK's simultaneous solve of muscles and secondary kinematics does); the last run is returned, the
-    PD residual RMS of every run in ``extra["so_residual_rms_Nm"]``. ``controller.so.residual_coordinates``: only
-    these coordinates' residuals are fed back (null: all tracked ones)."""
+    motion, as COMAK's simultaneous solve of muscles and secondary kinematics does); the PD residual RMS of every run
+    in ``extra["so_residual_rms_Nm"]``. ``controller.so.residual_coordinates``: only
+    these coordinates' residuals are fed back (null: all tracked ones). ``controller.so.residual_relaxation`` α:
+    τ_target,k+1 = τ_target,k + α u_PD,k (under-relaxed fixed-point iteration; α = 1 the plain one). The iteration
+    stops early when the fed-back residual (RMS over those coordinates) stops falling; the run with the smallest
+    one is returned (its index in ``extra["so_residual_run"]``), so N is an upper bound."""
     n = 0 if diagram is not None else scenario.get("controller.so.residual_iterations")
     chosen = scenario.get("controller.so.residual_coordinates")
-    correction, history = None, []
-    for _ in range(n + 1):
+    alpha = scenario.number("controller.so.residual_relaxation")
+    correction, history, best = None, [], None
+    for run in range(n + 1):
         d = diagram or MakeLimbDiagram(scenario, so_moment_correction=correction)
         unknown = sorted(set(chosen or ()) - set(d.tracked)) if n else []
         if unknown:  # before the first (long) run
             raise InputError(f"controller.so.residual_coordinates: {unknown} are not tracked coordinates "
                              f"({d.tracked})", scenario.source)
         log = _simulate_once(scenario, d, end, check_every)
-        if n:
-            u_pd = log.prescribed_actuation[:, [log.prescribed.index(c) for c in log.tracked]]
-            history.append({c: float(np.sqrt(np.mean(u_pd[:, j] ** 2))) for j, c in enumerate(log.tracked)})
-            u_pd[:, [j for j, c in enumerate(log.tracked) if chosen is not None and c not in chosen]] = 0.0
-            before = np.zeros_like(u_pd) if correction is None else np.column_stack(
-                [np.interp(log.time, correction[0], correction[1][:, j]) for j in range(u_pd.shape[1])])
-            correction = (log.time, before + u_pd)
-    if n:
-        log.extra["so_residual_rms_Nm"] = history
+        if not n:
+            return log
+        u_pd = log.prescribed_actuation[:, [log.prescribed.index(c) for c in log.tracked]]
+        history.append({c: float(np.sqrt(np.mean(u_pd[:, j] ** 2))) for j, c in enumerate(log.tracked)})
+        u_pd[:, [j for j, c in enumerate(log.tracked) if chosen is not None and c not in chosen]] = 0.0
+        fed = float(np.sqrt(np.mean(u_pd ** 2)))
+        if best is not None and fed >= best[0]:  # the residual stopped falling: keep the best run
+            break
+        best = (fed, run, log)
+        before = np.zeros_like(u_pd) if correction is None else np.column_stack(
+            [np.interp(log.time, correction[0], correction[1][:, j]) for j in range(u_pd.shape[1])])
+        correction = (log.time, before + alpha * u_pd)
+    _, run, log = best
+    log.extra["so_residual_rms_Nm"] = history
+    log.extra["so_residual_run"] = run
     return log
 
 

@@ -145,6 +145,30 @@ def test_residual_iterations_move_the_pd_hold_into_the_muscles():
     assert knee[0] == pytest.approx(float(np.sqrt(np.mean(pd ** 2))), rel=1e-9)  # the first run is the plain one
     k = once.tracked.index("knee_angle_l")
     assert np.sqrt(np.mean((twice.moment_command[:, k] - once.moment_command[:, k] - pd) ** 2)) < 0.05 * knee[0]
+    half = simulate(load_scenario(ROOT / "diagrams/gait_ps_ss1_contact_so_nopassive.yaml",
+                                  {**base, "controller.so.residual_iterations": 1,
+                                   "controller.so.residual_relaxation": 0.5}))  # α: half the residual per rerun
+    step = half.moment_command[:, k] - once.moment_command[:, k]
+    assert np.sqrt(np.mean((step - 0.5 * pd) ** 2)) < 0.05 * knee[0]
+    assert knee[1] < half.extra["so_residual_rms_Nm"][1]["knee_angle_l"] < knee[0]
+    assert twice.extra["so_residual_run"] == half.extra["so_residual_run"] == 1
+
+
+@needs_data
+def test_residual_iterations_return_the_best_run():
+    """N is an upper bound: the iteration stops at the first run whose fed-back residual is not below the best so
+    far, and returns the best run (hinge GC5 leg, 0.2 s, knee flexion fed back, up to 6 reruns: here it keeps
+    falling, 4.0 -> 0.015 N m; the early stop itself happens on the contact knee, benchmarks/RESULTS.md)."""
+    log = simulate(load_scenario(ROOT / "diagrams/gait_ps_ss1_contact_so_nopassive.yaml",
+                                 {"model": str(ROOT / "models/gc5_ps_left/limb.yaml"), "trial.end": 0.2,
+                                  "controller.so.residual_iterations": 6,
+                                  "controller.so.residual_coordinates": ["knee_angle_l"]}))
+    knee = [r["knee_angle_l"] for r in log.extra["so_residual_rms_Nm"]]
+    best = log.extra["so_residual_run"]
+    assert best == int(np.argmin(knee)) and all(np.diff(knee[:best + 1]) < 0), knee
+    assert len(knee) == 7 or knee[-1] >= knee[best], knee
+    pd = log.prescribed_actuation[:, log.prescribed.index("knee_angle_l")]
+    assert float(np.sqrt(np.mean(pd ** 2))) == pytest.approx(knee[best], rel=1e-9)  # the returned run is the best
 
 
 @needs_data
@@ -158,3 +182,6 @@ def test_residual_options_are_checked():
         load_scenario(ROOT / "diagrams/gait_subject01.yaml", {"controller.so.residual_iterations": 1})
     with pytest.raises(InputError, match="residual_coordinates must be a list"):
         load_scenario(path, {"controller.so.residual_coordinates": "knee_angle_l"})
+    for alpha in (0.0, 1.5):
+        with pytest.raises(InputError, match="residual_relaxation must be in"):
+            load_scenario(path, {"controller.so.residual_relaxation": alpha})
