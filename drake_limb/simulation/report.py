@@ -31,6 +31,13 @@ def run_report(summary: dict, images: list[str]) -> str:
                                          "reserve peak [N m]"],
                                         [[c, _f(rmse[c], 3), _f(peak[c], 3), _f(reserve.get(c, {}).get("rms"), 1),
                                           _f(reserve.get(c, {}).get("peak"), 1)] for c in rmse]), ""]
+    history = s.get("so_residual_rms_Nm")
+    if history:  # controller.so.residual_iterations (simulation/simulate.py)
+        coords = list(history[0])
+        parts += ["## Residual iterations", "", "PD residual RMS [N m] per run; the results are those of run "
+                  f"{s['so_residual_run'] + 1} (the smallest fed-back residual).", "",
+                  _table(["run"] + coords, [[str(k + 1) + (" (kept)" if k == s["so_residual_run"] else "")]
+                                            + [_f(r[c], 2) for c in coords] for k, r in enumerate(history)]), ""]
     forces = s["peak_muscle_force_N"]
     parts += ["## Muscles", "", f"Muscle-stress criterion U: peak {s['muscle_stress_criterion_Pa']['peak'] / 1e3:.0f} "
               f"kPa, mean {s['muscle_stress_criterion_Pa']['mean'] / 1e3:.0f} kPa.", ""]

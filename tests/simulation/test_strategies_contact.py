@@ -169,6 +169,10 @@ def test_residual_iterations_return_the_best_run():
     assert len(knee) == 7 or knee[-1] >= knee[best], knee
     pd = log.prescribed_actuation[:, log.prescribed.index("knee_angle_l")]
     assert float(np.sqrt(np.mean(pd ** 2))) == pytest.approx(knee[best], rel=1e-9)  # the returned run is the best
+    from drake_limb.simulation.report import run_report
+
+    report = run_report(log.summary(), [])  # the history in report.md, the kept run marked
+    assert "## Residual iterations" in report and f"| {best + 1} (kept) |" in report
 
 
 @needs_data
