@@ -80,7 +80,8 @@ class SegmentWrap:
 
     def length(self, p, s) -> float:
         """Wrapped length P → t1 → (surface) → t2 → S."""
-        return float(np.linalg.norm(np.asarray(p) - self.t1) + self.arc + np.linalg.norm(np.asarray(s) - self.t2))
+        return float(_norm(np.asarray(p, dtype=float) - self.t1) + self.arc
+                     + _norm(np.asarray(s, dtype=float) - self.t2))
 
 
 def _quadrant(quadrant: str) -> tuple[int, int]:
@@ -164,6 +165,12 @@ def wrap_cylinder(p, s, radius: float, length: float = np.inf, quadrant: str = "
     t1 = np.array([radius * math.cos(f1), radius * math.sin(f1), z1])
     t2 = np.array([radius * math.cos(f2), radius * math.sin(f2), z2])
     return SegmentWrap(status, t1, t2, float(np.hypot(radius * theta, z2 - z1)), sigma=sigma)
+
+
+def _norm(d) -> float:
+    """|d| of a real 1-D array, bitwise ``np.linalg.norm(d)`` (which is sqrt(d·d); both square roots are IEEE
+    correctly rounded) without its Python overhead (issue #3: ~50 calls per step in the wrapped paths)."""
+    return math.sqrt(d.dot(d))
 
 
 @functools.lru_cache(maxsize=None)
@@ -641,7 +648,7 @@ def wrap_path(points, wraps, to_frame, n_points: int | None = None, cache: dict 
         return o + R @ e[3]
 
     def total():
-        return sum(arcs[a[1]] if (a[0] == b[0] == "w" and a[1] == b[1]) else np.linalg.norm(position(b) - position(a))
+        return sum(arcs[a[1]] if (a[0] == b[0] == "w" and a[1] == b[1]) else _norm(position(b) - position(a))
                    for a, b in zip(path[:-1], path[1:]))
 
     order = list(range(len(wraps)))
@@ -674,7 +681,7 @@ def wrap_path(points, wraps, to_frame, n_points: int | None = None, cache: dict 
                     best = (a, res)
                     break
                 if res.status == WRAPPED:
-                    change = res.length(x1, x2) - np.linalg.norm(x2 - x1)
+                    change = res.length(x1, x2) - _norm(x2 - x1)
                     if change < best_change:
                         best, best_change = (a, res), change
             if best is not None:
@@ -752,7 +759,7 @@ class PathWrapping:
             sel = owner == i
             if not sel.any():
                 continue
-            idx = np.append(starts[sel], ends[sel][-1])
+            idx = np.concatenate((starts[sel], ends[sel][-1:]))
             path, arcs = self.muscle_path(i, m, idx, p_W, xf)
             length[i], dl_dv[i] = self._wrapped_length(i, path, p_W, J, xf, Jf, lambda e: e[3], arcs.__getitem__)
 
@@ -779,7 +786,7 @@ class PathWrapping:
                 total = total + arc(e1[1])
                 continue
             d = pos[a + 1] - pos[a]
-            n = np.sqrt(np.sum(d * d)) if autodiff else np.linalg.norm(d)
+            n = np.sqrt(np.sum(d * d)) if autodiff else _norm(d)
             total = total + n
             grad = grad + (d / n) @ (jac[a + 1] - jac[a])
         return total, grad

@@ -26,3 +26,27 @@ def test_prepare_writes_closed_small_files(tmp_path):
         else:
             v, t = M.read_vtk_tets(tmp_path / name)
             assert np.all(M.tet_volumes(v, t) > 0) and p.volume_m3 > 0
+
+
+@pytest.mark.skipif(not DEFAULT_SOURCE.exists(), reason="shared DM implant geometry not present")
+def test_one_side_remeshing(tmp_path):
+    """rigid_edge_length / compliant_edge_length re-mesh one side only: the femoral halves are those of a uniform
+    run at the rigid length, byte for byte; the compliant parts have the compliant run's sizes (the inserts are
+    split by the femur's sagittal plane, which moves by µm with the femoral resolution); bad lengths are refused."""
+    from drake_limb.errors import InputError
+
+    mixed = prepare_dm_implant(out_dir=tmp_path / "mixed", edge_length=0.004, rigid_edge_length=0.006)
+    rigid = prepare_dm_implant(out_dir=tmp_path / "rigid", edge_length=0.006, write_provenance=False)
+    compliant = prepare_dm_implant(out_dir=tmp_path / "compliant", edge_length=0.004, write_provenance=False)
+    for name in ("femoral_condyle_medial.obj", "femoral_condyle_lateral.obj"):
+        assert (tmp_path / "mixed" / name).read_bytes() == (tmp_path / "rigid" / name).read_bytes()
+    assert (tmp_path / "mixed" / "patellar_button.vtk").read_bytes() == \
+        (tmp_path / "compliant" / "patellar_button.vtk").read_bytes()
+    for name in ("tibial_insert_medial.vtk", "tibial_insert_lateral.vtk"):
+        assert mixed[name].faces == pytest.approx(compliant[name].faces, rel=0.02)
+        assert mixed[name].faces > 1.5 * rigid[name].faces   # finer than the 6 mm insert
+    text = (tmp_path / "mixed" / "PROVENANCE.md").read_text()
+    assert "prepare_dm_implant(edge_length=0.004, rigid_edge_length=0.006)" in text
+    assert "decimate(edge_length=0.006)" in text and "remesh along +y at 4 mm" in text
+    with pytest.raises(InputError, match="compliant_edge_length"):
+        prepare_dm_implant(out_dir=tmp_path / "bad", compliant_edge_length=-0.002)

@@ -122,3 +122,25 @@ def test_coarser_mesh_fewer_polygons_close_forces(knee_model, tmp_path):
         assert fine[k][0] > 500.0
         assert coarse[k][0] == pytest.approx(fine[k][0], rel=0.10)
         assert coarse[k][1] * 3 < fine[k][1]
+
+
+def test_bench_per_polygon_fit_and_mixed_option():
+    """benchmarks/bench_knee_speed.py: the per-polygon least-squares lines recover a known line (query 0.5 ms + 4 µs
+    per polygon, contact results 1.0 ms + 12 µs: SAP 0.5 ms + 8 µs), and ``--mixed`` parses R:C or refuses."""
+    import argparse
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_knee_speed import parse_mixed, per_polygon_cost
+
+    n = np.array([600, 1800, 4100, 7100])
+    samples = [[int(k), 0.5 + 4e-3 * k, 1.0 + 12e-3 * k] for k in n]
+    fit = per_polygon_cost({"a": {"samples": samples[:2]}, "b": {"samples": samples[2:]}, "c": {"error": ["x"]}})
+    assert fit["samples"] == 4 and (fit["polygons_min"], fit["polygons_max"]) == (600, 7100)
+    for part, a, b in (("query", 0.5, 4.0), ("contact", 1.0, 12.0), ("sap", 0.5, 8.0)):
+        assert fit[part]["intercept_ms"] == pytest.approx(a, abs=1e-9)
+        assert fit[part]["us_per_polygon"] == pytest.approx(b, rel=1e-9)
+    assert per_polygon_cost({"a": {"samples": samples[:2]}}) is None
+    assert parse_mixed("6:1.5") == (6.0, 1.5)
+    for bad in ("6", "6:x", "0:2"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            parse_mixed(bad)
