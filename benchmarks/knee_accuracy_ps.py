@@ -121,6 +121,15 @@ CONFIGS = {
                             "per rerun (the plain iteration's knee target oscillated frame to frame in terminal "
                             "swing), up to 8 reruns, the run with the smallest knee residual (12.1, 4.4, 2.7, 2.1, "
                             "1.9, 1.75, 1.71, 1.73 N m: the 7th)"),
+    "SO_nopassive_lb001_frontal_actdyn": (D / "gait_ps_ss1_contact_so_nopassive_frontal.yaml",
+                                          {"controller.so.activation_dynamics": True},
+                                          "SO_nopassive_lb001_frontal with each frame's activations within reach "
+                                          "of the previous frame's under the muscles' own activation dynamics "
+                                          "(τ_act 10 ms, τ_deact 40 ms; Happee 1994): no muscle switches off or on "
+                                          "faster than it can"),
+    "SO_residual_relax05_actdyn": (D / "gait_ps_ss1_contact_so_residual.yaml",
+                                   {"controller.so.activation_dynamics": True},
+                                   "SO_residual_relax05 with the activation-dynamics bounds"),
     "A_allknee": (D / "gait_ps_ss1_contact.yaml", {"model": str(ROOT / "models/gc5_ps_left_contact_allknee/limb.yaml")},
                   "strategy A on gc5_ps_left_contact_allknee (groups by the moment arms over ss1: grac_l knee "
                   "flexor; sart_l hip and knee flexor; tfl_l hip flexor and knee extensor)"),

@@ -217,10 +217,12 @@ def _emg_trim(builder, scenario, muscles, paths, limb, times, q_ref, v_ref, mode
 def emg_so_inputs(scenario: Scenario, times, names) -> dict:
     """Strategy D's EMG arguments of ``emg_assisted_forces`` from ``controller.emg`` (file, map, time_offset,
     normalization trial_peak | calibrated, calibration_window), and its SO's ``controller.activation_bounds``,
-    cost exponent ``controller.so.exponent`` and passive fiber force ``controller.so.passive`` (include | exclude)."""
+    cost exponent ``controller.so.exponent``, passive fiber force ``controller.so.passive`` (include | exclude) and
+    ``controller.so.activation_dynamics`` (frames bounded by the muscles' activation dynamics)."""
     so = {"activation_bounds": scenario.get("controller.activation_bounds"),
           "exponent": scenario.number("controller.so.exponent", positive=True),
-          "passive": scenario.choice("controller.so.passive", ("include", "exclude")) == "include"}
+          "passive": scenario.choice("controller.so.passive", ("include", "exclude")) == "include",
+          "activation_dynamics": scenario.get("controller.so.activation_dynamics")}
     if scenario.get("controller.emg.file") is None:
         return so
     return {**so, "emg": emg_channel_envelopes(times, names, scenario.path("controller.emg.file"),

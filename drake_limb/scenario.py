@@ -52,9 +52,11 @@ DEFAULTS = {
                    # controller.activation_bounds. residual_iterations (force_driven): rerun N times with the SO's
                    # target moments raised by the PD residual the previous run needed (simulation/simulate.py), on
                    # residual_coordinates only (null: every tracked coordinate), a fraction residual_relaxation
-                   # (0, 1] of it per rerun (1: the whole residual)
+                   # (0, 1] of it per rerun (1: the whole residual). activation_dynamics: each frame's activations
+                   # within reach of the previous frame's under the muscles' time constants (Happee 1994)
                    "so": {"bound_width": 0.1, "reserve_weight": 1.0e3, "exponent": 2.0, "passive": "include",
-                          "residual_iterations": 0, "residual_coordinates": None, "residual_relaxation": 1.0}},
+                          "residual_iterations": 0, "residual_coordinates": None, "residual_relaxation": 1.0,
+                          "activation_dynamics": False}},
     "muscles": {"activation_time_constant": 0.010, "deactivation_time_constant": 0.040, "tendon": "rigid"},
     "simulation": {"time_step": 1e-3, "log_period": 5e-3, "divergence_deg": 20.0, "settle_s": 0.0},
     "output": {"plots": True, "sto": True, "csv": True},
@@ -209,6 +211,9 @@ def scenario_from_dict(spec: dict, base: Path, source: str = "<scenario>") -> Sc
     if chosen is not None and not (isinstance(chosen, list) and all(isinstance(c, str) for c in chosen)):
         raise InputError(f"controller.so.residual_coordinates must be a list of tracked coordinates or null, got "
                          f"{chosen!r}", source)
+    if not isinstance(s.get("controller.so.activation_dynamics"), bool):
+        raise InputError("controller.so.activation_dynamics must be true or false, got "
+                         f"{s.get('controller.so.activation_dynamics')!r}", source)
     relax = s.number("controller.so.residual_relaxation")
     if not 0 < relax <= 1:
         raise InputError(f"controller.so.residual_relaxation must be in (0, 1] (the fraction of the PD residual added "

@@ -69,7 +69,8 @@ def emg_assisted_forces(paths, arrays: MuscleArrays, q: np.ndarray, v: np.ndarra
                         reserve_weight: float = 1.0e3, moment_arms=None, time=None, muscles=None,
                         coordinates=None, emg: ChannelEnvelopes | None = None, normalization: str = "trial_peak",
                         calibration_window=None, activation_bounds=(A_MIN, A_MAX),
-                        exponent: float = 2.0, passive: bool = True) -> EmgAssistedForces:
+                        exponent: float = 2.0, passive: bool = True,
+                        activation_dynamics: bool = False) -> EmgAssistedForces:
     """Step 1 (module docstring) along rows q, v (T, nq), (T, nv) of plant positions/velocities with τ_ID (T, k)
     of the coordinates ``v_indices`` (k). ``excitations`` (T, n): the EMG envelopes, NaN columns for muscles
     without EMG (None: [0.02, 1] for all). ``moment_arms(R, q_row) -> R`` (n, nv) replaces the paths' moment arms
@@ -78,8 +79,10 @@ def emg_assisted_forces(paths, arrays: MuscleArrays, q: np.ndarray, v: np.ndarra
     ``normalization`` "trial_peak" its trial-peak excitations; "calibrated" the gains fitted on the frames of
     ``time`` within ``calibration_window`` [t0, t1] (module docstring). ``activation_bounds`` [a_min, a_max] and
     ``exponent`` p (cost Σ a^p) apply to the SO and to the calibration's reference SO alike; ``passive`` False:
-    no passive fiber force (F_passive = 0, module docstring)."""
+    no passive fiber force (F_passive = 0, module docstring); ``activation_dynamics``: each frame's activations
+    reachable from the previous frame's under the muscles' τ_act, τ_deact (``static_optimization``; needs ``time``)."""
     a_min, a_max = (float(x) for x in activation_bounds)
+    dynamics = (arrays.tau_act, arrays.tau_deact) if activation_dynamics else None
     vi = np.asarray(v_indices, dtype=int)
     R, Fa, Fp, norm_l = [], [], [], []
     for qk, vk in zip(q, v):
@@ -106,7 +109,8 @@ def emg_assisted_forces(paths, arrays: MuscleArrays, q: np.ndarray, v: np.ndarra
             rows = (t >= float(calibration_window[0]) - 1e-9) & (t <= float(calibration_window[1]) + 1e-9)
             ref = static_optimization(R[rows], Fa[rows], Fp[rows], np.asarray(tau)[rows], a_min, a_max,
                                       reserve_weight=reserve_weight, time=t[rows], muscles=muscles,
-                                      coordinates=coordinates, exponent=exponent) if rows.any() else None
+                                      coordinates=coordinates, exponent=exponent,
+                                      activation_dynamics=dynamics) if rows.any() else None
             cal = calibrate_gains(emg, ref.activations if ref is not None else np.zeros((0, len(emg.muscles))),
                                   calibration_window, reference_time=t[rows])
             excitations = emg.excitations(cal.gains)
@@ -118,7 +122,8 @@ def emg_assisted_forces(paths, arrays: MuscleArrays, q: np.ndarray, v: np.ndarra
     if excitations is not None:
         lower, upper = emg_bounds(excitations, width=bound_width, a_min=a_min, a_max=a_max, muscles=muscles)
     so = static_optimization(R, Fa, Fp, tau, lower, upper, reserve_weight=reserve_weight, time=time,
-                             muscles=muscles, coordinates=coordinates, exponent=exponent)
+                             muscles=muscles, coordinates=coordinates, exponent=exponent,
+                             activation_dynamics=dynamics)
     return EmgAssistedForces(activations=so.activations, muscle_forces=so.muscle_forces,
                              norm_fiber_length=np.array(norm_l), result=so, excitations=excitations,
                              calibration=cal)

@@ -27,6 +27,14 @@ random 19-muscle frames) at the exact optimum: stationarity and bounds hold by c
 scipy SLSQP (analytic gradients); without reserves an infeasible frame is detected by bounded least squares.
 Exact to round-off (unlike OSQP's ADMM tolerance), no MathematicalProgram built per frame: ≈ 0.2 ms per
 warm-started frame (19 muscles, 3 coordinates) in numpy.
+Activation dynamics (optional, ``activation_dynamics=(τ_act, τ_deact)``): the frames are solved in time order and
+frame t's bounds are narrowed to the activations reachable from frame t−1's within Δt under the muscles' own
+first-order dynamics (``muscles.activation.activation_step``, τ frozen over the step):
+
+    a_t ∈ [lower_t, upper_t] ∩ [step(u = 0, a_t−1, Δt), step(u = 1, a_t−1, Δt)]
+
+(inverse dynamic optimization including muscular dynamics: Happee 1994, J Biomech 27:953). When the two intervals
+do not overlap (an EMG band jumping), the reachable end nearest to the band is used. The first frame is free.
 For p ≠ 2 the problem is convex but not a QP (a ≥ 0): every frame is solved by scipy SLSQP with analytic
 gradients (p a^(p−1), 2 w r / r_opt²), warm-started from the previous frame's solution (≈ 5–20 ms a frame).
 """
@@ -300,19 +308,37 @@ def _power_frame(R, Fa, Fp, tau, lo, hi, p, reserve_weight, reserve_optimal_forc
                                    "slsqp (a^p)", "" if ok else f"SLSQP: {res.message} (residual {worst:.3g} N·m)")
 
 
+def reachable_bounds(a_prev, dt: float, lower, upper, tau_act, tau_deact) -> tuple[np.ndarray, np.ndarray]:
+    """[lower, upper] ∩ the activations reachable from ``a_prev`` in ``dt`` (full excitation 0 or 1 over the step,
+    ``activation_step``; module docstring); where they do not overlap, the reachable end nearest to the band."""
+    from drake_limb.muscles.activation import activation_step
+
+    if not dt > 0:
+        raise InputError(f"static optimization: frame times must increase (a step of {dt!r} s).")
+    a_prev = np.asarray(a_prev, dtype=float)
+    fall = activation_step(np.zeros_like(a_prev), a_prev, dt, tau_act, tau_deact)
+    rise = activation_step(np.ones_like(a_prev), a_prev, dt, tau_act, tau_deact)
+    lower, upper = np.broadcast_to(lower, a_prev.shape), np.broadcast_to(upper, a_prev.shape)
+    lo, hi = np.maximum(lower, fall), np.minimum(upper, rise)
+    apart = lo > hi  # the band lies wholly above (below) what is reachable: the nearest reachable end
+    lo = np.where(apart, np.where(lower > rise, rise, fall), lo)
+    return lo, np.where(apart, lo, hi)
+
+
 def static_optimization(R, F_active, F_passive, tau, lower=A_MIN, upper=A_MAX, *,
                         reserve_weight: float | None = DEFAULT_RESERVE_WEIGHT,
                         reserve_optimal_force: float = DEFAULT_RESERVE_OPTIMAL_FORCE,
                         time=None, muscles: Sequence[str] | None = None, coordinates: Sequence[str] | None = None,
                         reserve_report: float = DEFAULT_RESERVE_REPORT, tol: float = 1e-9,
-                        exponent: float = 2.0) -> StaticOptimizationResult:
+                        exponent: float = 2.0, activation_dynamics=None) -> StaticOptimizationResult:
     """Solve T frames, warm-starting each from the previous frame's multipliers.
 
     R (T, n, k) or (n, k) for constant moment arms; F_active, F_passive (T, n) or (n,); tau (T, k);
     lower, upper (T, n), (n,) or scalars (e.g. from `emg_bounds`). Frames whose reserves exceed `reserve_report`
     [N·m] are listed in `reserve_frames` and summarised in one UserWarning (coordinate, worst time and value);
     failed frames (no reserves, infeasible) likewise. ``exponent``: p of the activation cost Σ a^p (module
-    docstring).
+    docstring). ``activation_dynamics`` (τ_act, τ_deact) [s], scalars or (n,): each frame's bounds narrowed to the
+    activations reachable from the previous frame's (module docstring; needs ``time``).
     """
     tau = np.atleast_2d(np.asarray(tau, dtype=float))
     T, k = tau.shape
@@ -333,6 +359,8 @@ def static_optimization(R, F_active, F_passive, tau, lower=A_MIN, upper=A_MAX, *
 
     Fa, Fp, lo, hi = (per_frame(v, w) for v, w in ((F_active, "F_active"), (F_passive, "F_passive"),
                                                    (lower, "lower"), (upper, "upper")))
+    if activation_dynamics is not None and time is None:
+        raise InputError("static optimization: activation_dynamics needs the frames' times (time=...).")
     time = np.arange(T, dtype=float) if time is None else np.asarray(time, dtype=float)
     muscles = tuple(muscles) if muscles is not None else tuple(f"muscle {i}" for i in range(n))
     coordinates = tuple(coordinates) if coordinates is not None else tuple(f"coordinate {j}" for j in range(k))
@@ -340,7 +368,10 @@ def static_optimization(R, F_active, F_passive, tau, lower=A_MIN, upper=A_MAX, *
     cost, success, iters = np.zeros(T), np.zeros(T, dtype=bool), np.zeros(T, dtype=int)
     lam, x_prev = None, None
     for t in range(T):
-        fr = static_optimization_frame(R[t], Fa[t], Fp[t], tau[t], lo[t], hi[t], reserve_weight=reserve_weight,
+        lo_t, hi_t = lo[t], hi[t]
+        if activation_dynamics is not None and t > 0:
+            lo_t, hi_t = reachable_bounds(out["a"][t - 1], time[t] - time[t - 1], lo_t, hi_t, *activation_dynamics)
+        fr = static_optimization_frame(R[t], Fa[t], Fp[t], tau[t], lo_t, hi_t, reserve_weight=reserve_weight,
                                        reserve_optimal_force=reserve_optimal_force, multipliers0=lam, tol=tol,
                                        exponent=exponent, x0=x_prev)
         if fr.solver == "dual-newton":

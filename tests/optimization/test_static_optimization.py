@@ -114,3 +114,34 @@ def test_bad_input_is_an_error():
         static_optimization_frame(R, [np.nan, 1.0], np.zeros(2), [1.0])
     with pytest.raises(InputError, match="R must be"):
         static_optimization(np.zeros((3, 2, 1)), F, np.zeros(2), np.zeros((4, 1)))
+
+
+def test_activation_dynamics_bounds_each_frame_by_what_the_previous_can_reach():
+    """An agonist (+r) and an antagonist (−r): τ drops from 20 N m to 0 in one 5 ms frame. Without activation
+    dynamics the agonist switches off at once; with it (τ_deact = 40 ms) it can only decay as
+    a_t = a_t−1 exp(−Δt/τ(0, a_t−1)) (``activation_step``), so the antagonist co-contracts to hold τ = 0."""
+    from drake_limb.muscles.activation import activation_step
+    from drake_limb.optimization.static_optimization import reachable_bounds
+
+    Rm = np.array([[0.05], [-0.04]])
+    Fa = np.array([1000.0, 1000.0])
+    time = np.arange(6) * 0.005
+    tau = np.array([[20.0], [0.0], [0.0], [0.0], [0.0], [0.0]])
+    free = static_optimization(Rm, Fa, np.zeros(2), tau, 0.01, 1.0, reserve_weight=None, time=time)
+    held = static_optimization(Rm, Fa, np.zeros(2), tau, 0.01, 1.0, reserve_weight=None, time=time,
+                               activation_dynamics=(0.010, 0.040))
+    assert free.activations[1, 0] < 0.02 and held.activations[0, 0] == pytest.approx(free.activations[0, 0])
+    a = held.activations[0, 0]
+    for t in range(1, 6):  # the agonist at its fastest decay; the antagonist balances it
+        a = float(activation_step(0.0, a, 0.005, 0.010, 0.040))
+        assert held.activations[t, 0] == pytest.approx(a, rel=1e-9)
+        assert held.muscle_moments[t, 0] == pytest.approx(0.0, abs=1e-6)
+    assert held.activations[1, 1] > 0.3  # (from 40 N m the antagonist could not rise fast enough: infeasible)
+    # a band wholly out of reach: the reachable end nearest to it (no empty interval)
+    lo, hi = reachable_bounds(np.array([0.9, 0.05]), 0.005, np.array([0.0, 0.65]), np.array([0.1, 0.7]),
+                              0.010, 0.040)
+    fall = activation_step(0.0, 0.9, 0.005, 0.010, 0.040)
+    rise = activation_step(1.0, 0.05, 0.005, 0.010, 0.040)
+    np.testing.assert_allclose([lo[0], hi[0], lo[1], hi[1]], [fall, fall, rise, rise])
+    with pytest.raises(InputError, match="needs the frames' times"):
+        static_optimization(Rm, Fa, np.zeros(2), tau, activation_dynamics=(0.01, 0.04))

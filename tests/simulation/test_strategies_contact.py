@@ -189,3 +189,5 @@ def test_residual_options_are_checked():
     for alpha in (0.0, 1.5):
         with pytest.raises(InputError, match="residual_relaxation must be in"):
             load_scenario(path, {"controller.so.residual_relaxation": alpha})
+    with pytest.raises(InputError, match="activation_dynamics must be true or false"):
+        load_scenario(path, {"controller.so.activation_dynamics": "yes"})
