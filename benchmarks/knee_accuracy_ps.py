@@ -121,6 +121,9 @@ CONFIGS = {
                             "per rerun (the plain iteration's knee target oscillated frame to frame in terminal "
                             "swing), up to 8 reruns, the run with the smallest knee residual (12.1, 4.4, 2.7, 2.1, "
                             "1.9, 1.75, 1.71, 1.73 N m: the 7th)"),
+    "SO_residual_relax05_6mm": (D / "gait_ps_ss1_contact_so_residual_6mm.yaml", {},
+                                "gait_ps_ss1_contact_so_residual_6mm: SO_residual_relax05 on the implant re-meshed at "
+                                "6 mm (speed; not an accuracy choice)"),
     "SO_residual_relax03": (D / "gait_ps_ss1_contact_so_residual.yaml", {"controller.so.residual_relaxation": 0.3},
                             "sensitivity of SO_residual_relax05 to α: 0.3 (up to 8 reruns, the best kept)"),
     "SO_residual_relax07": (D / "gait_ps_ss1_contact_so_residual.yaml", {"controller.so.residual_relaxation": 0.7},

@@ -50,3 +50,13 @@ def test_one_side_remeshing(tmp_path):
     assert "decimate(edge_length=0.006)" in text and "remesh along +y at 4 mm" in text
     with pytest.raises(InputError, match="compliant_edge_length"):
         prepare_dm_implant(out_dir=tmp_path / "bad", compliant_edge_length=-0.002)
+
+
+@pytest.mark.skipif(not DEFAULT_SOURCE.exists(), reason="shared DM implant geometry not present")
+def test_shipped_6mm_set_is_what_the_tool_writes(tmp_path):
+    """models/knee_dm_implant/meshes_6mm (diagrams/gait_ps_ss1_contact_so_residual_6mm.yaml) is reproducible:
+    ``prepare_dm_implant(edge_length=0.006)`` writes the same five files byte for byte."""
+    shipped = ROOT / "models/knee_dm_implant/meshes_6mm"
+    parts = prepare_dm_implant(out_dir=tmp_path, edge_length=0.006)
+    for name in parts:
+        assert (tmp_path / name).read_bytes() == (shipped / name).read_bytes(), name
