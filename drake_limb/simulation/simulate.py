@@ -134,8 +134,9 @@ def simulate(scenario: Scenario, *, end: float | None = None, check_every: float
             return log
         u_pd = log.prescribed_actuation[:, [log.prescribed.index(c) for c in log.tracked]]
         history.append({c: float(np.sqrt(np.mean(u_pd[:, j] ** 2))) for j, c in enumerate(log.tracked)})
-        u_pd[:, [j for j, c in enumerate(log.tracked) if chosen is not None and c not in chosen]] = 0.0
-        fed = float(np.sqrt(np.mean(u_pd ** 2)))
+        fed_columns = [j for j, c in enumerate(log.tracked) if chosen is None or c in chosen]
+        u_pd[:, [j for j in range(u_pd.shape[1]) if j not in fed_columns]] = 0.0
+        fed = float(np.sqrt(np.mean(u_pd[:, fed_columns] ** 2)))
         if best is not None and fed >= best[0]:  # the residual stopped falling: keep the best run
             break
         best = (fed, run, log)
