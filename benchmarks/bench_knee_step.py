@@ -35,7 +35,10 @@ BW = 735.49875  # N, PS (summary.json body_weight_N)
 
 def parse_case(text: str) -> tuple[float, float, float]:
     """'EDGE_MM:STEP_MS[:LOG_MS]' → (edge [mm], step [s], log period [s])."""
-    parts = [float(x) for x in text.split(":")]
+    try:
+        parts = [float(x) for x in text.split(":")]
+    except ValueError:
+        parts = []
     if len(parts) not in (2, 3) or min(parts) <= 0:
         raise argparse.ArgumentTypeError(f"case {text!r}: expected EDGE_MM:STEP_MS[:LOG_MS], positive numbers")
     return parts[0], parts[1] * 1e-3, (parts[2] if len(parts) == 3 else 5.0) * 1e-3

@@ -144,3 +144,33 @@ def test_bench_per_polygon_fit_and_mixed_option():
     for bad in ("6", "6:x", "0:2"):
         with pytest.raises(argparse.ArgumentTypeError):
             parse_mixed(bad)
+
+
+def test_shipped_6mm_left_set_is_the_mirror_of_its_sources(knee_model, tmp_path):
+    """models/knee_dm_implant/meshes_6mm/left (used by diagrams/gait_ps_ss1_contact_so_residual_6mm.yaml) holds
+    exactly the mirrors ``with_contact_meshes`` writes from the 6 mm sources."""
+    if not (GC5 / "GC5.osim").is_file():
+        pytest.skip(f"GC5 data not found in {GC5}")
+    from drake_limb.knee.limb_knee import load_contact_knee_limb
+
+    six = IMPLANT / "meshes_6mm"
+    dst = tmp_path / "set"
+    dst.mkdir()
+    for name in MESH_FILES:
+        shutil.copy2(six / name, dst / name)
+    _, ck = load_contact_knee_limb(knee_model=knee_model)
+    for g in with_contact_meshes(ck, dst).geometries:
+        new = Path(g.mesh)
+        assert (six / "left" / new.name).read_bytes() == new.read_bytes(), new.name
+
+
+def test_step_benchmark_cases_parse():
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import argparse
+
+    from bench_knee_step import parse_case
+
+    assert parse_case("6:5") == (6.0, 0.005, 0.005) and parse_case("10:5:10") == (10.0, 0.005, 0.01)
+    for bad in ("6", "6:0", "a:5", "1:2:3:4"):
+        with pytest.raises(argparse.ArgumentTypeError, match="EDGE_MM:STEP_MS"):
+            parse_case(bad)
