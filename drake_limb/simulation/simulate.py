@@ -134,15 +134,14 @@ def simulate(scenario: Scenario, *, end: float | None = None, check_every: float
             return log
         u_pd = log.prescribed_actuation[:, [log.prescribed.index(c) for c in log.tracked]]
         history.append({c: float(np.sqrt(np.mean(u_pd[:, j] ** 2))) for j, c in enumerate(log.tracked)})
-        fed_columns = [j for j, c in enumerate(log.tracked) if chosen is None or c in chosen]
-        u_pd[:, [j for j in range(u_pd.shape[1]) if j not in fed_columns]] = 0.0
-        fed = float(np.sqrt(np.mean(u_pd[:, fed_columns] ** 2)))
+        fed_back = np.array([chosen is None or c in chosen for c in log.tracked])
+        u_pd[:, ~fed_back] = 0.0
+        fed = float(np.sqrt(np.mean(u_pd[:, fed_back] ** 2)))
         if best is not None and fed >= best[0]:  # the residual stopped falling: keep the best run
             break
         best = (fed, run, log)
-        before = np.zeros_like(u_pd) if correction is None else np.column_stack(
-            [np.interp(log.time, correction[0], correction[1][:, j]) for j in range(u_pd.shape[1])])
-        correction = (log.time, before + alpha * u_pd)
+        # (every run logs the same window at the same times, so the corrections add sample by sample)
+        correction = (log.time, alpha * u_pd if correction is None else correction[1] + alpha * u_pd)
     _, run, log = best
     log.extra["so_residual_rms_Nm"] = history
     log.extra["so_residual_run"] = run
